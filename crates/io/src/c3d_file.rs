@@ -81,6 +81,8 @@ fn model_output_names(c: &C3d) -> HashSet<String> {
         .collect();
     names.extend(plug_in_gait_bones(&c.points().labels));
     names.extend(segment_axes(c.points()));
+    let factor = trc::mm_per_unit(&c.points().units).unwrap_or(1.0);
+    names.extend(copies(c.points(), factor));
     names.extend(
         c.points()
             .labels
@@ -140,6 +142,58 @@ fn segment_axes(points: &c3d::Points) -> Vec<String> {
             i += 4;
         } else {
             i += 1;
+        }
+    }
+    out
+}
+
+/// Two markers cannot stay on top of each other (a marker is 3–25 mm across, and camera systems merge points that
+/// close), so a trajectory that is within `MAX_MM` of another in every frame both are present, and within
+/// `MEDIAN_MM` in half of them, over nearly all of its own frames, is a computed copy of it (a virtual marker a
+/// model places on a real one, as the McGill foot model's `LD1M0` on `LD1M` or `LHE1` on `LHEE`), not a second
+/// marker. Of each such pair the trajectory with fewer frames (or, equal, the later one) is the copy.
+fn copies(points: &c3d::Points, mm_per_unit: f64) -> Vec<String> {
+    const MAX_MM: f64 = 5.0;
+    const MEDIAN_MM: f64 = 1.5;
+    let n = points.count();
+    let frames = points.frames();
+    let xyz = |f: usize, k: usize| -> Option<Vector3<f64>> {
+        points
+            .frame(f)
+            .get(k)
+            .filter(|p| p.is_valid())
+            .and_then(Point::xyz)
+            .filter(|&[x, y, z]| !(x == 0.0 && y == 0.0 && z == 0.0))
+            .map(|[x, y, z]| Vector3::new(f64::from(x), f64::from(y), f64::from(z)) * mm_per_unit)
+            .filter(|v| v.iter().all(|c| c.is_finite()))
+    };
+    let present: Vec<usize> = (0..n)
+        .map(|k| (0..frames).filter(|&f| xyz(f, k).is_some()).count())
+        .collect();
+    let mut out = Vec::new();
+    let mut copy = vec![false; n];
+    for a in 0..n {
+        for b in a + 1..n {
+            if copy[a] || copy[b] || present[a] == 0 || present[b] == 0 {
+                continue;
+            }
+            let (mut shared, mut near) = (0usize, 0usize);
+            let close = (0..frames).all(|f| match (xyz(f, a), xyz(f, b)) {
+                (Some(p), Some(q)) => {
+                    let d = (p - q).norm();
+                    shared += 1;
+                    near += usize::from(d <= MEDIAN_MM);
+                    d <= MAX_MM
+                }
+                _ => true,
+            });
+            let dup = if present[b] > present[a] { a } else { b };
+            if close && shared >= 2 && 2 * near >= shared && 10 * shared >= 9 * present[dup] {
+                copy[dup] = true;
+                if let Some(l) = points.labels.get(dup) {
+                    out.push(l.trim().to_string());
+                }
+            }
         }
     }
     out

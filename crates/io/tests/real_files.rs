@@ -610,5 +610,30 @@ fn segment_axes_and_joint_centres_of_a_foot_model_are_not_markers() {
     for marker in ["LTOE", "LHLX", "LTIB", "LTIB1", "LHEE", "LASI"] {
         assert!(rec.trial.index_of(marker).is_some(), "{marker} missing");
     }
-    assert_eq!(rec.trial.markers(), 73);
+    assert_eq!(rec.trial.markers(), 71);
+}
+
+#[test]
+fn virtual_copies_of_markers_are_not_markers() {
+    // The foot model places LHE1 on LHEE (within 1.5 mm in every frame): one marker, not two. The copy is kept
+    // aside with the model outputs and the real marker stays.
+    let rec = load(&fixtures::trial(
+        "biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d",
+    ))
+    .unwrap();
+    for (copy, marker) in [("LHE1", "LHEE"), ("RHE1", "RHEE")] {
+        assert!(
+            rec.trial.index_of(copy).is_none(),
+            "{copy} read as a marker"
+        );
+        assert!(rec.model_outputs().iter().any(|l| l == copy), "{copy}");
+        assert!(rec.trial.index_of(marker).is_some(), "{marker} missing");
+    }
+    // In the static trial LD1M0 is an exact copy of LD1M.
+    let rec = load(&fixtures::trial(
+        "biomechzoo-mcgill--HC002D__Static__HC002D02.c3d",
+    ))
+    .unwrap();
+    assert!(rec.trial.index_of("LD1M0").is_none());
+    assert!(rec.trial.index_of("LD1M").is_some());
 }
