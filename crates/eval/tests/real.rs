@@ -58,20 +58,21 @@ fn static_calibrated_walk_and_turn() {
     let template = calibrate(&statik, &CalibrateOptions::default()).unwrap();
     // (trial, protocol, rotation, accuracy floor): measured values in the comments.
     for (name, protocol, rotate, floor) in [
-        // Measured 0.746 and 0.690: a standing template on a walking subject; limbs are the hard part. (Before the
+        // Measured 0.970 and 0.880: a standing template on a walking subject; limbs are the hard part. (Before the
         // foot model's segment axes and joint centres were recognised as model outputs they counted as
-        // markers, easy ones, and these read 0.848 and 0.747.)
+        // markers, easy ones, and these read 0.848 and 0.747; then 0.746 and 0.690 until the virtual copies of
+        // markers, LD1M0 on LD1M, were left out and the whole-trial consistency search came.)
         (
             "biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d",
             Protocol::Clean,
             Rotate::None,
-            0.74,
+            0.96,
         ),
         (
             "biomechzoo-mcgill--HC002D__Turn__HC002D25.c3d",
             Protocol::Soma,
             Rotate::Yaw,
-            0.68,
+            0.86,
         ),
     ] {
         let t = load(name, 200);
@@ -87,7 +88,8 @@ fn static_calibrated_walk_and_turn() {
 #[test]
 fn self_calibrated_trials() {
     for (name, frames, protocol, rotate, floor) in [
-        // Measured 1.0, 0.9997, 0.944 (PiG soma + yaw with seed 1; seeds 2 to 5 give 0.964 to 0.9998).
+        // Measured 1.0, 1.0, 0.997 (PiG soma + yaw with seed 1 was 0.944 before the boot cross-check and the
+        // consistency search).
         (
             "opensim-core--OpenSim__Tests__shared__walking5.c3d",
             300,
@@ -107,7 +109,7 @@ fn self_calibrated_trials() {
             315,
             Protocol::Soma,
             Rotate::Yaw,
-            0.94,
+            0.99,
         ),
     ] {
         let t = load(name, frames);
@@ -189,4 +191,25 @@ fn gait_trc_under_soma_is_named_almost_completely() {
         "{} ghosts named",
         e.scores.ghosts_named
     );
+}
+
+/// Knots of wrong names are undone over the whole trial: in the tennis serve with NaNs under soma + yaw (seed 1),
+/// the first boot put the pelvis names on a hand hanging beside the hip, and tracking carried RASI, LASI and RPSI
+/// onto each other's fragments for hundreds of frames, each wrong fragment blocking the right one (accuracy
+/// 0.9215: 1915 points wrongly named, 1110 unnamed). The local search on the pair distances of the whole trial
+/// ([`label::consistency`]) repairs most of it.
+#[test]
+fn tennis_serve_wrong_names_blocking_right_ones_are_repaired() {
+    let e = self_calibrated_whole(
+        "kineticstoolkit--data__kinematics_tennis_serve_nan.c3d",
+        Protocol::Soma,
+        Rotate::Yaw,
+    );
+    // Measured 0.9749: 887 wrong, 81 unnamed.
+    assert!(
+        e.scores.accuracy >= 0.97,
+        "accuracy {:.4}",
+        e.scores.accuracy
+    );
+    assert!(e.scores.wrong_name <= 1200, "{} wrong", e.scores.wrong_name);
 }

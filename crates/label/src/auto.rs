@@ -7,7 +7,10 @@
 //! 2. [`crate::tracking::track`] boots a frame and tracks forwards and backwards.
 //! 3. [`crate::tracking::vote`] names whole fragments by majority; existing names of a partly labelled input count
 //!    as votes too, so good labels stay and labels that disagree with the geometry are reported.
-//! 4. The output has the template's markers in order, then every point left unlabelled in extra trajectories.
+//! 4. Whole fragments are checked against the template's pair distances and repaired: swaps, independent boots
+//!    spread over the trial, names for fragments left over, and a local search over the whole trial
+//!    ([`crate::consistency`]).
+//! 5. The output has the template's markers in order, then every point left unlabelled in extra trajectories.
 //!
 //! ```
 //! use swarmlabel_label::auto::{label, AutoOptions};
@@ -66,6 +69,8 @@ pub struct AutoOptions {
     pub cross_boots: usize,
     /// Share by which a boot's names must lower the labelling's pair-distance error to be taken.
     pub cross_margin: f64,
+    /// The whole-trial local search on fragment names ([`crate::consistency`]); `None` turns it off.
+    pub consistency: Option<crate::consistency::ConsistencyOptions>,
 }
 
 impl Default for AutoOptions {
@@ -79,6 +84,7 @@ impl Default for AutoOptions {
             leftovers: crate::tracking::LeftoverOptions::default(),
             cross_boots: 9,
             cross_margin: 0.03,
+            consistency: Some(crate::consistency::ConsistencyOptions::default()),
         }
     }
 }
@@ -221,6 +227,12 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
         );
         crate::tracking::refine_fragments(model, &obs, &mut frag_names);
         crate::tracking::name_leftovers(model, &obs, &mut frag_names, &options.leftovers);
+        // Knots the passes above leave (a wrong name blocking the right fragment), then names for what they free.
+        if let Some(co) = &options.consistency
+            && crate::consistency::improve(model, &obs, &mut frag_names, co) > 0
+        {
+            crate::tracking::name_leftovers(model, &obs, &mut frag_names, &options.leftovers);
+        }
         for f in 0..frames {
             for k in obs.frame(f) {
                 let g = obs.fragment[k];

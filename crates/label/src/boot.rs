@@ -62,6 +62,11 @@ pub struct BodyModel {
     pub bounds: Vec<(f64, f64)>,
     /// The rotation grid of the global search, as rotations of the centred template.
     grid: Vec<Rotation3<f64>>,
+    /// Whether the template's pair statistics come from a trial with motion: the median range (max − min) of the
+    /// pairs under 450 mm is over 10 mm (about 30–130 mm for the walking, running, dancing and serving trials in
+    /// ../shared/data, under 3 mm for the standing ones). Only then do `bounds` say how far apart two markers on
+    /// different segments may be; a static trial's bounds are one pose's.
+    pub dynamic: bool,
 }
 
 /// Neighbours added to a marker's group when its segment is small or unknown.
@@ -146,6 +151,14 @@ impl BodyModel {
             .iter()
             .map(|s| largest_triangle(&reference, s))
             .collect();
+        let mut ranges: Vec<f64> = template
+            .distances
+            .iter()
+            .filter(|d| d.mean_mm < 450.0)
+            .map(|d| d.max_mm - d.min_mm)
+            .collect();
+        ranges.sort_by(f64::total_cmp);
+        let dynamic = ranges.get(ranges.len() / 2).is_some_and(|&r| r > 10.0);
         let mut bounds = vec![(f64::NAN, f64::NAN); n * n];
         for d in &template.distances {
             if let (Some(a), Some(b)) = (template.index_of(&d.a), template.index_of(&d.b)) {
@@ -171,6 +184,7 @@ impl BodyModel {
             anchors,
             bounds,
             grid,
+            dynamic,
         }
     }
 

@@ -9,7 +9,8 @@
 //!
 //! The robust labeller:
 //! - [`boot`]: labelling a frame with nothing known; [`assignment`]: optimal matching with a "no label" option;
-//!   [`tracking`]: frame-to-frame tracking, fragment votes and swap splits; [`report`]: the quality report;
+//!   [`tracking`]: frame-to-frame tracking, fragment votes and swap splits; [`consistency`]: whole-trial
+//!   local search on the fragment names; [`report`]: the quality report;
 //!   [`auto`]: the whole robust pipeline.
 #![deny(clippy::unwrap_used)]
 
@@ -18,6 +19,7 @@ pub mod auto;
 pub mod axis;
 pub mod boot;
 pub mod calibration;
+pub mod consistency;
 pub mod experiment;
 pub mod paper;
 pub mod registration;

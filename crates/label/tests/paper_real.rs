@@ -66,9 +66,10 @@ fn prepare(
 fn calibration_on_the_static_trial_keeps_the_markers_and_finds_z_up() {
     let c = calibrate_with_report(&load(STATIC), &CalibrateOptions::default()).unwrap();
     let t = &c.template;
-    // The data README counts 118 points (Plug-in Gait + foot model); 89 markers remain once the foot model's
-    // segment axes (LFOF0..3, ...), the joint centres and the other virtual points are left out.
-    assert!((85..=95).contains(&t.markers.len()), "{}", t.markers.len());
+    // The data README counts 118 points (Plug-in Gait + foot model); 84 markers remain once the foot model's
+    // segment axes (LFOF0..3, ...), the joint centres, the virtual copies of markers (LD1M0 on LD1M, LHE1 on
+    // LHEE, ...) and the other virtual points are left out.
+    assert!((80..=90).contains(&t.markers.len()), "{}", t.markers.len());
     for m in PAPER14_PIG
         .iter()
         .chain(&["LASI", "RASI", "LHEE", "RTOE", "C7"])

@@ -1,0 +1,365 @@
+//! Whole-trial consistency: fragment names improved by local search on the template's pair distances.
+//!
+//! Tracking decides frame by frame, and the passes after it ([`crate::tracking::refine_fragments`],
+//! [`crate::tracking::name_leftovers`]) each repair one kind of mistake. What remains are knots: a wrong name that
+//! blocks the right fragment from taking it, which blocks the next (a forearm fragment named as the upper arm, so
+//! the real upper-arm fragment stays unnamed). This pass scores a whole labelling and climbs:
+//!
+//! - **Score.** For each named fragment, in a sample of its frames, and each template neighbour of its name
+//!   (pairs whose template mean is under 450 mm and whose calibration gives bounds) held in that frame: +w when
+//!   the distance is within the pair's bounds, −w·(1 + excess / slack) (at most −3w) when it is not. A pair's
+//!   weight w falls with the width of its bounds (a rigid pair says much, a pair across a joint little). A
+//!   template from a standing trial knows one pose only ([`BodyModel::dynamic`]): it is judged on its rigid group
+//!   pairs ([`BodyModel::pairs`]) instead, with their tolerance. A right
+//!   name gains from most of its pairs, a ghost's or a wrong one's loses, so naming, renaming and un-naming all
+//!   answer to one sum.
+//! - **Moves**, fragment by fragment, longest first: give fragment g another name b (whoever holds b during g's
+//!   life gives it up, and, when that is one fragment, may take g's old name in exchange), or take g's name
+//!   away. The best move that raises the score by more than [`ConsistencyOptions::min_gain`] is made. Sweeps repeat
+//!   until nothing moves.
+//!
+//! Names never overlap: every move keeps each name on at most one fragment per frame.
+
+use crate::boot::BodyModel;
+use crate::tracking::{NO_FRAGMENT, Observations};
+
+/// Options of [`improve`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConsistencyOptions {
+    /// Frames sampled per fragment (all, when it is shorter).
+    pub samples: usize,
+    /// Smallest score gain (in pair checks of weight 1, per frame of a fragment's life) worth a move.
+    pub min_gain: f64,
+    /// Sweeps over all fragments at most.
+    pub sweeps: usize,
+    /// Names tried in full per fragment (the most promising by a quick score).
+    pub candidates: usize,
+}
+
+impl Default for ConsistencyOptions {
+    fn default() -> Self {
+        ConsistencyOptions {
+            samples: 24,
+            min_gain: 0.5,
+            sweeps: 4,
+            candidates: 4,
+        }
+    }
+}
+
+/// No observation.
+const NONE: usize = usize::MAX;
+
+/// A move: fragments and the names they take.
+type Move = Vec<(usize, Option<u32>)>;
+
+struct Pair {
+    other: usize,
+    lo: f64,
+    hi: f64,
+    slack: f64,
+    weight: f64,
+}
+
+/// Improves the fragment names in place (see the module docs). Returns how many moves were made.
+pub fn improve(
+    model: &BodyModel,
+    obs: &Observations,
+    names: &mut [Option<u32>],
+    opts: &ConsistencyOptions,
+) -> usize {
+    let n = model.len();
+    let nf = names.len();
+    let frames = obs.frames;
+    if n < 2 || nf == 0 {
+        return 0;
+    }
+    let mut frag_obs: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nf];
+    for f in 0..frames {
+        for k in obs.frame(f) {
+            let g = obs.fragment[k];
+            if g != NO_FRAGMENT && (g as usize) < nf {
+                frag_obs[g as usize].push((f, k));
+            }
+        }
+    }
+    // Sample frames of each fragment, and the weight of each sample (the frames it stands for).
+    let samples: Vec<Vec<(usize, usize)>> = frag_obs
+        .iter()
+        .map(|list| {
+            let step = list.len().div_ceil(opts.samples.max(1)).max(1);
+            list.iter().copied().step_by(step).collect()
+        })
+        .collect();
+    let sample_weight: Vec<f64> = (0..nf)
+        .map(|g| frag_obs[g].len() as f64 / samples[g].len().max(1) as f64)
+        .collect();
+    let near: Vec<Vec<Pair>> = (0..n)
+        .map(|i| {
+            if !model.dynamic {
+                // A standing template's bounds are one pose's: only the rigid pairs of each marker's group, with
+                // the tolerance for skin and pose the boot uses.
+                return model.pairs_of[i]
+                    .iter()
+                    .map(|&e| {
+                        let p = &model.pairs[e];
+                        Pair {
+                            other: if p.a == i { p.b } else { p.a },
+                            lo: p.mean_mm - p.tol_mm,
+                            hi: p.mean_mm + p.tol_mm,
+                            slack: p.tol_mm,
+                            weight: 1.0,
+                        }
+                    })
+                    .collect();
+            }
+            (0..n)
+                .filter(|&k| k != i)
+                .filter_map(|k| {
+                    let (lo, hi) = model.bounds[i * n + k];
+                    let mean = 0.5 * (lo + hi);
+                    (lo.is_finite() && mean < 450.0).then(|| Pair {
+                        other: k,
+                        lo,
+                        hi,
+                        slack: 5.0 + 0.1 * mean,
+                        weight: 1.0 / (1.0 + (hi - lo) / 50.0),
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    // The observation holding each marker in each frame.
+    let mut holder = vec![NONE; frames * n];
+    for (g, list) in frag_obs.iter().enumerate() {
+        if let Some(i) = names[g] {
+            for &(f, k) in list {
+                holder[f * n + i as usize] = k;
+            }
+        }
+    }
+    let frag = |k: usize| obs.fragment[k] as usize;
+    let pair_score = |p: &Pair, d: f64| -> f64 {
+        let excess = (p.lo - d).max(d - p.hi);
+        if excess <= 0.0 {
+            p.weight
+        } else {
+            -p.weight * (1.0 + excess / p.slack).min(3.0)
+        }
+    };
+    // Score of fragments `set` under the current `holder`/`names`; pairs inside the set count half from each side.
+    let local = |holder: &[usize], names: &[Option<u32>], set: &[usize]| -> f64 {
+        let mut total = 0.0;
+        for &c in set {
+            let Some(i) = names[c].map(|x| x as usize) else {
+                continue;
+            };
+            let mut s = 0.0;
+            for &(f, k) in &samples[c] {
+                let p = obs.points[k];
+                for pair in &near[i] {
+                    let h = holder[f * n + pair.other];
+                    if h == NONE || frag(h) == c {
+                        continue;
+                    }
+                    let v = pair_score(pair, (p - obs.points[h]).norm());
+                    s += if set.contains(&frag(h)) { 0.5 * v } else { v };
+                }
+            }
+            total += s * sample_weight[c];
+        }
+        total
+    };
+    // A quick score of fragment g as marker i at a few frames, against the current holders, and the best it
+    // could be (every pair checked passing).
+    let quick = |holder: &[usize], g: usize, i: usize| -> (f64, f64) {
+        let list = &samples[g];
+        let step = (list.len() / 4).max(1);
+        let (mut s, mut top) = (0.0, 0.0);
+        for &(f, k) in list.iter().step_by(step) {
+            let p = obs.points[k];
+            for pair in &near[i] {
+                let h = holder[f * n + pair.other];
+                if h == NONE || frag(h) == g {
+                    continue;
+                }
+                s += pair_score(pair, (p - obs.points[h]).norm());
+                top += pair.weight;
+            }
+        }
+        (s, top)
+    };
+    let set_name = |holder: &mut [usize], names: &mut [Option<u32>], g: usize, to: Option<u32>| {
+        if let Some(i) = names[g] {
+            for &(f, k) in &frag_obs[g] {
+                if holder[f * n + i as usize] == k {
+                    holder[f * n + i as usize] = NONE;
+                }
+            }
+        }
+        names[g] = to;
+        if let Some(i) = to {
+            for &(f, k) in &frag_obs[g] {
+                holder[f * n + i as usize] = k;
+            }
+        }
+    };
+    let mut order: Vec<usize> = (0..nf).filter(|&g| !frag_obs[g].is_empty()).collect();
+    order.sort_by(|&a, &b| frag_obs[b].len().cmp(&frag_obs[a].len()).then(a.cmp(&b)));
+    let mut moves = 0;
+    let mut quick_scores: Vec<(f64, usize)> = Vec::with_capacity(n);
+    for _ in 0..opts.sweeps {
+        let mut moved = 0;
+        for &g in &order {
+            let a = names[g];
+            // A name that (nearly) every pair check confirms is left alone.
+            if let Some(i) = a {
+                let (s, top) = quick(&holder, g, i as usize);
+                if top > 0.0 && s >= 0.9 * top {
+                    continue;
+                }
+            }
+            // Candidate names: the best few by the quick score.
+            quick_scores.clear();
+            for i in 0..n {
+                if Some(i as u32) != a {
+                    quick_scores.push((quick(&holder, g, i).0, i));
+                }
+            }
+            quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
+            let mut best: Option<(f64, Move)> = None;
+            let mut consider = |holder: &mut [usize], names: &mut [Option<u32>], change: Move| {
+                let set: Vec<usize> = change.iter().map(|c| c.0).collect();
+                let before = local(holder, names, &set);
+                let old: Vec<(usize, Option<u32>)> = set.iter().map(|&c| (c, names[c])).collect();
+                for &(c, _) in &change {
+                    set_name(holder, names, c, None);
+                }
+                for &(c, to) in &change {
+                    set_name(holder, names, c, to);
+                }
+                let after = local(holder, names, &set);
+                for &(c, _) in &old {
+                    set_name(holder, names, c, None);
+                }
+                for &(c, to) in &old {
+                    set_name(holder, names, c, to);
+                }
+                let gain = after - before;
+                if best.as_ref().is_none_or(|b| gain > b.0) {
+                    best = Some((gain, change));
+                }
+            };
+            if a.is_some() {
+                consider(&mut holder, names, vec![(g, None)]);
+            }
+            for &(q, b) in quick_scores.iter().take(opts.candidates) {
+                if q <= 0.0 {
+                    break;
+                }
+                // Who holds b during g's life.
+                let mut holders: Vec<usize> = Vec::new();
+                for &(f, _) in &frag_obs[g] {
+                    let h = holder[f * n + b];
+                    if h != NONE && !holders.contains(&frag(h)) {
+                        holders.push(frag(h));
+                    }
+                }
+                let mut change: Move = vec![(g, Some(b as u32))];
+                change.extend(holders.iter().map(|&h| (h, None)));
+                consider(&mut holder, names, change.clone());
+                // The exchange: the one holder takes g's old name, when that name is free over its life.
+                if let ([h], Some(ai)) = (holders.as_slice(), a) {
+                    let free = frag_obs[*h].iter().all(|&(f, _)| {
+                        let o = holder[f * n + ai as usize];
+                        o == NONE || frag(o) == g
+                    });
+                    if free {
+                        consider(&mut holder, names, vec![(g, Some(b as u32)), (*h, a)]);
+                    }
+                }
+            }
+            if let Some((gain, change)) = best
+                && gain > opts.min_gain * frag_obs[g].len().max(1) as f64
+            {
+                for &(c, _) in &change {
+                    set_name(&mut holder, names, c, None);
+                }
+                for &(c, to) in &change {
+                    set_name(&mut holder, names, c, to);
+                }
+                moved += 1;
+            }
+        }
+        moves += moved;
+        if moved == 0 {
+            break;
+        }
+    }
+    moves
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibration::{CalibrateOptions, calibrate};
+    use crate::synthetic::{TurningOptions, labelled_turning_figure};
+
+    /// Every column of a labelled trial as one fragment.
+    fn fragments_of(trial: &trial::Trial) -> Observations {
+        let mut o = Observations {
+            frames: trial.frames(),
+            start: vec![0],
+            ..Default::default()
+        };
+        for f in 0..trial.frames() {
+            for t in 0..trial.markers() {
+                if let Some(p) = trial.get(f, t) {
+                    o.points.push(p);
+                    o.fragment.push(t as u32);
+                }
+            }
+            o.start.push(o.points.len());
+        }
+        o
+    }
+
+    #[test]
+    fn a_wrong_name_blocking_the_right_fragment_is_undone() {
+        let trial = labelled_turning_figure(&TurningOptions {
+            occlusion: 0.0,
+            swing_deg: 45.0,
+            ..TurningOptions::default()
+        });
+        let template = calibrate(&trial, &CalibrateOptions::default()).expect("calibrates");
+        let model = BodyModel::new(&template);
+        let obs = fragments_of(&trial);
+        let right: Vec<Option<u32>> = (0..trial.markers())
+            .map(|t| {
+                model
+                    .names
+                    .iter()
+                    .position(|m| *m == trial.labels[t])
+                    .map(|i| i as u32)
+            })
+            .collect();
+        // The left shank marker's fragment named as the left ankle, so the ankle's own fragment could not take its name.
+        let (shank, ankle) = (
+            trial.index_of("LSHN").expect("LSHN"),
+            trial.index_of("LANK").expect("LANK"),
+        );
+        let mut names = right.clone();
+        names[shank] = right[ankle];
+        names[ankle] = None;
+        let moves = improve(&model, &obs, &mut names, &ConsistencyOptions::default());
+        assert!(moves >= 1);
+        assert_eq!(names, right);
+        // A right labelling is left as it is.
+        let mut names = right.clone();
+        assert_eq!(
+            improve(&model, &obs, &mut names, &ConsistencyOptions::default()),
+            0
+        );
+        assert_eq!(names, right);
+    }
+}
