@@ -1,0 +1,164 @@
+//! Where a labelling loses: every input fragment that did not get its true name, with its span, its truth and
+//! what it got. A developer's tool for finding the labeller's failure modes.
+//!
+//! `cargo run --release -p swarmlabel-eval --example diagnose -- FILE [clean|soma] [none|yaw|so3] [SEED] [points]`
+
+use label::auto::{AutoOptions, InputKind, assign_with_model};
+use label::boot::BodyModel;
+use label::calibration::{CalibrateOptions, calibrate};
+use swarmlabel_eval::{CorruptOptions, InputForm, Protocol, Rotate, corrupt, score};
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let Some(path) = args.first() else {
+        eprintln!("usage: diagnose FILE [clean|soma] [none|yaw|so3] [SEED] [points]");
+        std::process::exit(2);
+    };
+    let protocol = match args.get(1).map(String::as_str) {
+        Some("clean") => Protocol::Clean,
+        _ => Protocol::Soma,
+    };
+    let rotate = match args.get(2).map(String::as_str) {
+        Some("none") => Rotate::None,
+        Some("so3") => Rotate::So3,
+        _ => Rotate::Yaw,
+    };
+    let seed = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let points = args.get(4).is_some_and(|s| s == "points");
+    let rec = mocap_io::load(std::path::Path::new(path)).expect("readable trial");
+    let template = calibrate(&rec.trial, &CalibrateOptions::default()).expect("calibrates");
+    let names: Vec<String> = template.marker_names().map(str::to_owned).collect();
+    let c = corrupt(
+        &rec.trial,
+        &names,
+        &CorruptOptions {
+            protocol,
+            rotate,
+            seed,
+            up: template.up,
+            input: if points {
+                InputForm::Points
+            } else {
+                InputForm::Tracklets
+            },
+            ..CorruptOptions::default()
+        },
+    );
+    let model = BodyModel::new(&template);
+    let options = AutoOptions {
+        input: if points {
+            InputKind::Points
+        } else {
+            InputKind::Tracklets
+        },
+        ..AutoOptions::default()
+    };
+    let l = assign_with_model(&c.input, &model, &options);
+    let s = score(&c, &l.names, names.len());
+    println!(
+        "accuracy {:.4} f1 {:.4} obs {} wrong {} unnamed {} ghosts {} named {} boot {:?} reboots {:?}",
+        s.accuracy,
+        s.f1,
+        s.observations,
+        s.wrong_name,
+        s.unnamed,
+        s.ghosts,
+        s.ghosts_named,
+        l.tracked.boot_frame,
+        l.tracked.reboots
+    );
+    let (frames, cols) = (c.input.frames(), c.input.markers());
+    let name = |x: Option<u32>| x.map_or("-".to_owned(), |i| names[i as usize].clone());
+    // Runs of one column with one (truth, prediction) pair.
+    let mut rows = Vec::new();
+    for col in 0..cols {
+        let mut run: Option<(usize, Option<u32>, Option<u32>, bool)> = None;
+        for f in 0..=frames {
+            let cell = (f < frames && c.input.get(f, col).is_some()).then(|| {
+                let k = f * cols + col;
+                (c.truth[k], l.names[k], c.ghost[k])
+            });
+            let same = matches!((run, cell), (Some((_, t, p, _)), Some((t2, p2, _))) if t == t2 && p == p2);
+            if !same {
+                if let Some((start, t, p, g)) = run.take()
+                    && t != p
+                {
+                    rows.push((f - start, start, f - 1, col, t, p, g));
+                }
+                run = cell.map(|(t, p, g)| (f, t, p, g));
+            }
+        }
+    }
+    rows.sort_by_key(|r| std::cmp::Reverse(r.0));
+    let obs_cols: Vec<usize> = (0..frames)
+        .flat_map(|f| {
+            let input = &c.input;
+            (0..cols).filter(move |&col| input.get(f, col).is_some())
+        })
+        .collect();
+    timeline(&c, &l, &obs_cols, &names);
+    println!(
+        "{:>6} {:>6} {:>6} {:>5} {:>8} {:>8}",
+        "len", "from", "to", "col", "truth", "got"
+    );
+    for (len, from, to, col, t, p, g) in rows.iter().take(40) {
+        let truth = if *g { "ghost".to_owned() } else { name(*t) };
+        println!(
+            "{len:>6} {from:>6} {to:>6} {col:>5} {truth:>8} {:>8}",
+            name(*p)
+        );
+    }
+}
+
+/// With `DIAG_MARKERS=A,B,..` and `DIAG_FRAMES=from..to`: per frame and marker, the input column that truly holds
+/// it, the column tracking gave the name, and the column the final labelling gave it.
+pub fn timeline(
+    c: &swarmlabel_eval::Corrupted,
+    l: &label::auto::Labelling,
+    obs_cols: &[usize],
+    names: &[String],
+) {
+    let (Ok(markers), Ok(range)) = (std::env::var("DIAG_MARKERS"), std::env::var("DIAG_FRAMES"))
+    else {
+        return;
+    };
+    let (a, b) = range.split_once("..").expect("from..to");
+    let (a, b): (usize, usize) = (a.parse().unwrap(), b.parse().unwrap());
+    let cols = c.input.markers();
+    let ids: Vec<(String, u32)> = markers
+        .split(',')
+        .filter_map(|m| {
+            names
+                .iter()
+                .position(|n| n == m)
+                .map(|i| (m.to_owned(), i as u32))
+        })
+        .collect();
+    print!("frame");
+    for (m, _) in &ids {
+        print!(" | {m:>14}");
+    }
+    println!();
+    let mut k = 0;
+    for f in 0..c.input.frames() {
+        let here: Vec<usize> = (0..cols)
+            .filter(|&col| c.input.get(f, col).is_some())
+            .collect();
+        let base = k;
+        k += here.len();
+        if f < a || f > b {
+            continue;
+        }
+        print!("{f:>5}");
+        for &(_, i) in &ids {
+            let t = (0..cols).find(|&col| c.truth[f * cols + col] == Some(i));
+            let tr = (base..k)
+                .find(|&o| l.tracked.labels[o] == Some(i))
+                .map(|o| obs_cols[o]);
+            let fin = (0..cols).find(|&col| l.names[f * cols + col] == Some(i));
+            let s = |x: Option<usize>| x.map_or("-".to_owned(), |v| v.to_string());
+            print!(" | {:>4} {:>4} {:>4}", s(t), s(tr), s(fin));
+        }
+        println!();
+    }
+}
