@@ -14,8 +14,8 @@
 //!   name gains from most of its pairs, a ghost's or a wrong one's loses, so naming, renaming and un-naming all
 //!   answer to one sum.
 //! - **Moves**, fragment by fragment, longest first: give fragment g another name b (whoever holds b during g's
-//!   life gives it up, and, when that is one fragment, may take g's old name in exchange), or take g's name
-//!   away. The best move that raises the score by more than [`ConsistencyOptions::min_gain`] is made. Sweeps repeat
+//!   life gives it up, and, when that is one fragment, may take g's old name in exchange, or another name of its
+//!   own whose holder then gives it up: a cycle of three), or take g's name away. The best move that raises the score by more than [`ConsistencyOptions::min_gain`] is made. Sweeps repeat
 //!   until nothing moves.
 //!
 //! Names never overlap: every move keeps each name on at most one fragment per frame.
@@ -268,14 +268,28 @@ pub fn improve(
                 let mut change: Move = vec![(g, Some(b as u32))];
                 change.extend(holders.iter().map(|&h| (h, None)));
                 consider(&mut holder, names, change.clone());
-                // The exchange: the one holder takes g's old name, when that name is free over its life.
-                if let ([h], Some(ai)) = (holders.as_slice(), a) {
-                    let free = frag_obs[*h].iter().all(|&(f, _)| {
-                        let o = holder[f * n + ai as usize];
-                        o == NONE || frag(o) == g
-                    });
-                    if free {
-                        consider(&mut holder, names, vec![(g, Some(b as u32)), (*h, a)]);
+                // The chain: the one holder takes another name c, g's old one or one of its own best, and
+                // whoever holds c during the holder's life gives it up (a cycle of three names shifted along a
+                // foot needs this; g's old name makes it a plain exchange).
+                if let [h] = holders.as_slice() {
+                    let h = *h;
+                    let mut next: Vec<usize> = a.map(|x| x as usize).into_iter().collect();
+                    let mut own: Vec<(f64, usize)> = (0..n)
+                        .filter(|&c| c != b && Some(c as u32) != a && Some(c as u32) != names[h])
+                        .map(|c| (quick(&holder, h, c).0, c))
+                        .filter(|x| x.0 > 0.0)
+                        .collect();
+                    own.sort_by(|x, y| y.0.total_cmp(&x.0));
+                    next.extend(own.iter().take(2).map(|x| x.1));
+                    for c in next {
+                        let mut change: Move = vec![(g, Some(b as u32)), (h, Some(c as u32))];
+                        for &(f, _) in &frag_obs[h] {
+                            let o = holder[f * n + c];
+                            if o != NONE && frag(o) != g && !change.iter().any(|x| x.0 == frag(o)) {
+                                change.push((frag(o), None));
+                            }
+                        }
+                        consider(&mut holder, names, change);
                     }
                 }
             }
