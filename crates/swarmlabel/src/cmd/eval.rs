@@ -1,9 +1,10 @@
 //! `swarmlabel eval`: hide the names of labelled trials, label them again, and score the result.
 //!
-//! Every combination of the given files, methods, protocols and rotations is one run; the runs go one after the
-//! other (so frames per second are single-core figures) and are printed as one markdown table — the README's
-//! results table is this command's output. With `--json` the last stdout line is a JSON object: one run's
-//! scores, or for several runs their means plus every run under `runs`.
+//! Every combination of the given files, methods, protocols, rotations and seeds is one run; the runs go one
+//! after the other (so frames per second are single-core figures) and are printed as one markdown table — the
+//! README's results table is this command's output. With `--json` the last stdout line is a JSON object: one
+//! run's scores, or for several runs their means plus every run under `runs` (and, with several seeds, the
+//! per-seed means and their spread: a single seed's accuracy moves by points from seed to seed).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -59,18 +60,23 @@ pub struct Args {
     /// Labelling method(s), comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', default_value = "auto")]
     pub method: Vec<MethodArg>,
-    /// Seed of the corruption.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// Seed(s) of the corruption: one (`7`), a comma-separated list (`1,2,3`), inclusive ranges (`1-5`) or both
+    /// (`1-3,8`). With several seeds every run is repeated per seed: the per-run table gets a seed column, --wide
+    /// cells are means over seeds with extra "sd over seeds" and "lowest trial (any seed)" rows, --json adds
+    /// per-seed means and their standard deviation, and --sweep averages each point over the seeds.
+    #[arg(long, value_name = "SEEDS", value_parser = parse_seeds, default_value = "1")]
+    pub seed: Seeds,
     /// End with one JSON line of the scores.
     #[arg(long)]
     pub json: bool,
-    /// Instead of one table, sweep one kind of corruption over several levels (soma protocol, the other kinds at
-    /// their defaults, the first --rotate) and draw accuracy against the level for each method with --plot.
+    /// Instead of one table, sweep one kind of corruption over several levels (soma protocol, the other kinds
+    /// switched off, the first --rotate) and draw accuracy against the level for each method with --plot. With
+    /// several --seed, each point is the mean over the trials of each trial's mean over the seeds.
     #[arg(long, value_enum)]
     pub sweep: Option<SweepArg>,
     /// Print one row per trial and one column per method and corruption (accuracy %, with mean, lowest and
-    /// mean F1 rows) instead of one row per run: the README's results table.
+    /// mean F1 rows) instead of one row per run: the README's results table. With several seeds each cell is
+    /// the mean over the seeds.
     #[arg(long, conflicts_with = "sweep")]
     pub wide: bool,
     /// With --sweep: the figure (.svg or .png).
@@ -112,6 +118,84 @@ impl SweepArg {
             SweepArg::Breaks => options.breaks = level,
         }
     }
+}
+
+/// The corruption seeds of `--seed`, in the order given, each once.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Seeds(pub Vec<u64>);
+
+/// More seeds than anyone would wait for; a typo like `1-10000` is refused instead of running for days.
+const MAX_SEEDS: usize = 1000;
+
+impl Seeds {
+    fn several(&self) -> bool {
+        self.0.len() > 1
+    }
+
+    /// `1` or `1,2,3`, for titles.
+    fn list(&self) -> String {
+        let items: Vec<String> = self.0.iter().map(u64::to_string).collect();
+        items.join(",")
+    }
+}
+
+/// Parses `7`, `1,2,3`, `1-5` or `1-3,8` (ranges inclusive). Refuses empty items, backward ranges, repeats
+/// (a seed counted twice would shrink the spread over seeds) and more than [`MAX_SEEDS`] seeds.
+fn parse_seeds(text: &str) -> Result<Seeds, String> {
+    let number = |s: &str| {
+        s.trim().parse::<u64>().map_err(|_| {
+            format!(
+                "`{}` is not a seed (a whole number from 0 to {})",
+                s.trim(),
+                u64::MAX
+            )
+        })
+    };
+    let mut seeds: Vec<u64> = Vec::new();
+    for item in text.split(',') {
+        let item = item.trim();
+        if item.is_empty() {
+            return Err("empty item in the seed list (write e.g. `1,2,3` or `1-5`)".into());
+        }
+        let (start, end) = match item.split_once('-') {
+            Some((a, b)) => (number(a)?, number(b)?),
+            None => {
+                let n = number(item)?;
+                (n, n)
+            }
+        };
+        if start > end {
+            return Err(format!(
+                "the range `{item}` runs backwards (write `{end}-{start}`)"
+            ));
+        }
+        if end - start >= MAX_SEEDS as u64 || seeds.len() + ((end - start) as usize) >= MAX_SEEDS {
+            return Err(format!("more than {MAX_SEEDS} seeds"));
+        }
+        for seed in start..=end {
+            if seeds.contains(&seed) {
+                return Err(format!("seed {seed} is given twice"));
+            }
+            seeds.push(seed);
+        }
+    }
+    Ok(Seeds(seeds))
+}
+
+/// Mean of some values; 0 for none.
+fn mean(values: &[f64]) -> f64 {
+    values.iter().sum::<f64>() / values.len().max(1) as f64
+}
+
+/// Sample standard deviation (n - 1 in the denominator: the seeds are a sample of all seeds); 0 for fewer than
+/// two values.
+fn sd(values: &[f64]) -> f64 {
+    if values.len() < 2 {
+        return 0.0;
+    }
+    let m = mean(values);
+    let squares: f64 = values.iter().map(|v| (v - m) * (v - m)).sum();
+    (squares / (values.len() - 1) as f64).sqrt()
 }
 
 fn protocol_of(p: ProtocolArg) -> Protocol {
@@ -182,35 +266,43 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         for &method in &args.method {
             for &protocol in &args.protocol {
                 for &rotate in &args.rotate {
-                    let options = CorruptOptions {
-                        protocol: protocol_of(protocol),
-                        rotate: rotate_of(rotate),
-                        input,
-                        seed: args.seed,
-                        up: template.up,
-                        ..CorruptOptions::default()
-                    };
-                    let method = method_of(method);
-                    let e = eval::evaluate(&rec.trial, template, method, &options);
-                    eprintln!(
-                        "{}: {:?} {:?}/{:?}: accuracy {:.4}, F1 {:.4}, {:.0} frames/s",
-                        display_name(path),
-                        method,
-                        e.protocol,
-                        e.rotate,
-                        e.scores.accuracy,
-                        e.scores.f1,
-                        e.frames_per_second
-                    );
-                    rows.push((display_name(path), e));
+                    // The seed varies fastest, so one configuration's seeds sit together in the per-run table.
+                    for &seed in &args.seed.0 {
+                        let options = CorruptOptions {
+                            protocol: protocol_of(protocol),
+                            rotate: rotate_of(rotate),
+                            input,
+                            seed,
+                            up: template.up,
+                            ..CorruptOptions::default()
+                        };
+                        let method = method_of(method);
+                        let e = eval::evaluate(&rec.trial, template, method, &options);
+                        let seed_note = if args.seed.several() {
+                            format!(" seed {seed}")
+                        } else {
+                            String::new()
+                        };
+                        eprintln!(
+                            "{}: {:?} {:?}/{:?}{seed_note}: accuracy {:.4}, F1 {:.4}, {:.0} frames/s",
+                            display_name(path),
+                            method,
+                            e.protocol,
+                            e.rotate,
+                            e.scores.accuracy,
+                            e.scores.f1,
+                            e.frames_per_second
+                        );
+                        rows.push((display_name(path), e));
+                    }
                 }
             }
         }
     }
     if args.wide {
-        print_wide(&rows);
+        print_wide(&rows, &args.seed);
     } else {
-        print_long(&rows);
+        print_long(&rows, &args.seed);
     }
     if args.json {
         let line = if rows.len() == 1 {
@@ -229,14 +321,41 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     v
                 })
                 .collect();
-            serde_json::to_string(&serde_json::json!({
+            let mut summary = serde_json::json!({
                 "accuracy": rows.iter().map(|r| r.1.scores.accuracy).sum::<f64>() / k,
                 "min_accuracy": rows.iter().map(|r| r.1.scores.accuracy).fold(f64::INFINITY, f64::min),
                 "f1": rows.iter().map(|r| r.1.scores.f1).sum::<f64>() / k,
                 "frames": frames,
                 "frames_per_second": if seconds > 0.0 { frames as f64 / seconds } else { 0.0 },
                 "runs": runs,
-            }))?
+            });
+            if args.seed.several()
+                && let Some(o) = summary.as_object_mut()
+            {
+                // Every seed has the same runs, so the mean of the per-seed means is `accuracy` above.
+                let by_seed = |score: &dyn Fn(&Evaluation) -> f64| -> Vec<f64> {
+                    args.seed
+                        .0
+                        .iter()
+                        .map(|&seed| {
+                            let values: Vec<f64> = rows
+                                .iter()
+                                .filter(|r| r.1.seed == seed)
+                                .map(|r| score(&r.1))
+                                .collect();
+                            mean(&values)
+                        })
+                        .collect()
+                };
+                let accuracy = by_seed(&|e| e.scores.accuracy);
+                let f1 = by_seed(&|e| e.scores.f1);
+                o.insert("seeds".into(), serde_json::json!(args.seed.0));
+                o.insert("accuracy_sd_over_seeds".into(), sd(&accuracy).into());
+                o.insert("f1_sd_over_seeds".into(), sd(&f1).into());
+                o.insert("accuracy_by_seed".into(), serde_json::json!(accuracy));
+                o.insert("f1_by_seed".into(), serde_json::json!(f1));
+            }
+            serde_json::to_string(&summary)?
         };
         println!("{line}");
     }
@@ -267,7 +386,6 @@ fn run_sweep(
                 protocol: Protocol::Soma,
                 rotate,
                 input,
-                seed: args.seed,
                 ..CorruptOptions::default()
             };
             // Only the swept kind varies: the others are switched off so the curve shows that kind alone.
@@ -275,37 +393,50 @@ fn run_sweep(
             options.max_ghosts = 0;
             options.breaks = 0;
             sweep.apply(&mut options, level);
+            // Each trial's (accuracy, F1), averaged over the seeds.
             let scores: Vec<(f64, f64)> = trials
                 .iter()
                 .map(|(_, rec, template)| {
-                    let o = CorruptOptions {
-                        up: template.up,
-                        ..options.clone()
-                    };
-                    let e = eval::evaluate(&rec.trial, template, method, &o);
-                    (e.scores.accuracy, e.scores.f1)
+                    let runs: Vec<(f64, f64)> = args
+                        .seed
+                        .0
+                        .iter()
+                        .map(|&seed| {
+                            let o = CorruptOptions {
+                                up: template.up,
+                                seed,
+                                ..options.clone()
+                            };
+                            let e = eval::evaluate(&rec.trial, template, method, &o);
+                            (e.scores.accuracy, e.scores.f1)
+                        })
+                        .collect();
+                    let accuracy: Vec<f64> = runs.iter().map(|r| r.0).collect();
+                    let f1: Vec<f64> = runs.iter().map(|r| r.1).collect();
+                    (mean(&accuracy), mean(&f1))
                 })
                 .collect();
             let k = scores.len().max(1) as f64;
-            let mean = scores.iter().map(|s| s.0).sum::<f64>() / k;
+            let accuracy = scores.iter().map(|s| s.0).sum::<f64>() / k;
             let lowest = scores.iter().map(|s| s.0).fold(f64::INFINITY, f64::min);
             let f1 = scores.iter().map(|s| s.1).sum::<f64>() / k;
-            eprintln!("{name} at {level}: accuracy {mean:.4}");
+            eprintln!("{name} at {level}: accuracy {accuracy:.4}");
             println!(
                 "| {name} | {level} | {:.2} | {:.2} | {:.2} |",
-                100.0 * mean,
+                100.0 * accuracy,
                 100.0 * lowest,
                 100.0 * f1
             );
-            points.push((level as f64, mean));
+            points.push((level as f64, accuracy));
         }
         series.push(plot::accuracy::Series { name, points });
     }
     if let Some(path) = &args.plot {
         let title = format!(
-            "accuracy against corruption ({} trial(s), seed {})",
+            "accuracy against corruption ({} trial(s), seed{} {})",
             trials.len(),
-            args.seed
+            if args.seed.several() { "s" } else { "" },
+            args.seed.list()
         );
         plot::accuracy::accuracy_curves(path, &title, sweep.axis(), &series)
             .with_context(|| format!("drawing {}", path.display()))?;
@@ -318,7 +449,15 @@ fn run_sweep(
             .collect();
         println!(
             "{}",
-            serde_json::json!({ "sweep": format!("{sweep:?}").to_lowercase(), "curves": curves })
+            if args.seed.several() {
+                serde_json::json!({
+                    "sweep": format!("{sweep:?}").to_lowercase(),
+                    "curves": curves,
+                    "seeds": args.seed.0,
+                })
+            } else {
+                serde_json::json!({ "sweep": format!("{sweep:?}").to_lowercase(), "curves": curves })
+            }
         );
     }
     Ok(ExitCode::SUCCESS)
@@ -336,15 +475,25 @@ fn corruption_name(e: &Evaluation) -> String {
     protocol
 }
 
-/// One row per run.
-fn print_long(rows: &[(String, Evaluation)]) {
+/// One row per run; with several seeds a seed column tells a configuration's runs apart.
+fn print_long(rows: &[(String, Evaluation)], seeds: &Seeds) {
+    let (seed_head, seed_rule) = if seeds.several() {
+        (" seed |", "---:|")
+    } else {
+        ("", "")
+    };
     println!(
-        "| trial | protocol | method | markers | frames | accuracy % | F1 % | tracklets % | frames/s |"
+        "| trial | protocol | method |{seed_head} markers | frames | accuracy % | F1 % | tracklets % | frames/s |"
     );
-    println!("|---|---|---|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---|---|{seed_rule}---:|---:|---:|---:|---:|---:|");
     for (name, e) in rows {
+        let seed = if seeds.several() {
+            format!(" {} |", e.seed)
+        } else {
+            String::new()
+        };
         println!(
-            "| {name} | {} | {} | {} | {} | {:.2} | {:.2} | {:.1} | {:.0} |",
+            "| {name} | {} | {} |{seed} {} | {} | {:.2} | {:.2} | {:.1} | {:.0} |",
             corruption_name(e),
             format!("{:?}", e.method).to_lowercase(),
             e.markers,
@@ -357,79 +506,92 @@ fn print_long(rows: &[(String, Evaluation)]) {
     }
 }
 
-/// One row per trial, one column per (method, corruption), then the mean, the lowest and the mean F1 of each
-/// column, and each column's frames per second over all its trials.
-fn print_wide(rows: &[(String, Evaluation)]) {
+/// One row per trial, one column per (method, corruption); each cell is the trial's accuracy, its mean over the
+/// seeds. Then per column: the mean accuracy over all its runs; with several seeds the standard deviation over
+/// the seeds of that mean (each seed's mean over the trials); the lowest cell; with several seeds the lowest
+/// single run; the mean F1; and the frames per second over all its runs.
+fn print_wide(rows: &[(String, Evaluation)], seeds: &Seeds) {
+    let column_name = |e: &Evaluation| {
+        format!(
+            "{} {}",
+            format!("{:?}", e.method).to_lowercase(),
+            corruption_name(e)
+        )
+    };
     let mut columns: Vec<String> = Vec::new();
     let mut trials: Vec<(String, usize, usize)> = Vec::new();
+    // (trial, column) of each run, as indices into `trials` and `columns`.
+    let mut place: Vec<(usize, usize)> = Vec::new();
     for (name, e) in rows {
-        let c = format!(
-            "{} {}",
-            format!("{:?}", e.method).to_lowercase(),
-            corruption_name(e)
-        );
-        if !columns.contains(&c) {
+        let c = column_name(e);
+        let column = columns.iter().position(|x| *x == c).unwrap_or_else(|| {
             columns.push(c);
-        }
-        if !trials.iter().any(|t| &t.0 == name) {
+            columns.len() - 1
+        });
+        let trial = trials.iter().position(|t| &t.0 == name).unwrap_or_else(|| {
             trials.push((name.clone(), e.markers, e.frames));
-        }
+            trials.len() - 1
+        });
+        place.push((trial, column));
     }
-    let column_of = |e: &Evaluation| {
-        let c = format!(
-            "{} {}",
-            format!("{:?}", e.method).to_lowercase(),
-            corruption_name(e)
-        );
-        columns.iter().position(|x| *x == c).unwrap_or(0)
-    };
-    let cell = |trial: &str, c: usize| {
+    // The runs of one column, of one trial if given.
+    let runs = |trial: Option<usize>, column: usize| -> Vec<&Evaluation> {
         rows.iter()
-            .find(|(n, e)| n == trial && column_of(e) == c)
-            .map(|(_, e)| e)
+            .zip(&place)
+            .filter(|(_, p)| p.1 == column && trial.is_none_or(|t| t == p.0))
+            .map(|((_, e), _)| e)
+            .collect()
+    };
+    let accuracies =
+        |es: &[&Evaluation]| -> Vec<f64> { es.iter().map(|e| e.scores.accuracy).collect() };
+    let cell = |trial: usize, column: usize| -> Option<f64> {
+        let es = runs(Some(trial), column);
+        (!es.is_empty()).then(|| mean(&accuracies(&es)))
     };
     println!("| trial | markers | frames | {} |", columns.join(" | "));
     println!("|---|---:|---:|{}", "---:|".repeat(columns.len()));
-    for (name, markers, frames) in &trials {
+    for (t, (name, markers, frames)) in trials.iter().enumerate() {
         let cells: Vec<String> = (0..columns.len())
-            .map(|c| {
-                cell(name, c).map_or("".into(), |e| format!("{:.2}", 100.0 * e.scores.accuracy))
-            })
+            .map(|c| cell(t, c).map_or("".into(), |a| format!("{:.2}", 100.0 * a)))
             .collect();
         println!("| {name} | {markers} | {frames} | {} |", cells.join(" | "));
     }
-    let summary = |label: &str, f: &dyn Fn(&[&Evaluation]) -> String| {
-        let cells: Vec<String> = (0..columns.len())
-            .map(|c| {
-                let es: Vec<&Evaluation> = rows
-                    .iter()
-                    .filter(|(_, e)| column_of(e) == c)
-                    .map(|(_, e)| e)
-                    .collect();
-                f(&es)
-            })
-            .collect();
+    let summary = |label: &str, f: &dyn Fn(usize, &[&Evaluation]) -> String| {
+        let cells: Vec<String> = (0..columns.len()).map(|c| f(c, &runs(None, c))).collect();
         println!("| **{label}** | | | {} |", cells.join(" | "));
     };
-    let mean = |es: &[&Evaluation], v: &dyn Fn(&Evaluation) -> f64| {
-        es.iter().map(|e| v(e)).sum::<f64>() / es.len().max(1) as f64
-    };
-    summary("mean accuracy %", &|es| {
-        format!("{:.2}", 100.0 * mean(es, &|e| e.scores.accuracy))
+    let lowest = |values: &[f64]| values.iter().copied().fold(f64::INFINITY, f64::min);
+    summary("mean accuracy %", &|_, es| {
+        format!("{:.2}", 100.0 * mean(&accuracies(es)))
     });
-    summary("lowest accuracy %", &|es| {
-        format!(
-            "{:.2}",
-            100.0
-                * es.iter()
-                    .map(|e| e.scores.accuracy)
-                    .fold(f64::INFINITY, f64::min)
-        )
+    if seeds.several() {
+        summary("sd over seeds %", &|_, es| {
+            let by_seed: Vec<f64> = seeds
+                .0
+                .iter()
+                .map(|&seed| {
+                    let of_seed: Vec<&Evaluation> =
+                        es.iter().copied().filter(|e| e.seed == seed).collect();
+                    mean(&accuracies(&of_seed))
+                })
+                .collect();
+            format!("{:.2}", 100.0 * sd(&by_seed))
+        });
+    }
+    summary("lowest accuracy %", &|c, _| {
+        let cells: Vec<f64> = (0..trials.len()).filter_map(|t| cell(t, c)).collect();
+        format!("{:.2}", 100.0 * lowest(&cells))
     });
-    summary("mean F1 %", &|es| {
-        format!("{:.2}", 100.0 * mean(es, &|e| e.scores.f1))
+    if seeds.several() {
+        summary("lowest trial (any seed) %", &|_, es| {
+            format!("{:.2}", 100.0 * lowest(&accuracies(es)))
+        });
+    }
+    summary("mean F1 %", &|_, es| {
+        let f1: Vec<f64> = es.iter().map(|e| e.scores.f1).collect();
+        format!("{:.2}", 100.0 * mean(&f1))
     });
-    summary("frames/s", &|es| {
+    summary("frames/s", &|_, es| {
         let frames: usize = es.iter().map(|e| e.frames).sum();
         let seconds: f64 = es.iter().map(|e| e.seconds).sum();
         format!(

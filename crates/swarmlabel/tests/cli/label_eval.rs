@@ -136,3 +136,136 @@ fn eval_sweep_draws_accuracy_against_occlusion() {
     let svg = std::fs::read_to_string(&figure).unwrap();
     assert!(svg.contains("<svg") && svg.contains("markers occluded per frame"));
 }
+
+/// `eval` of the ballet under the soma protocol with the paper's method, whose accuracy moves with the seed
+/// (measured: seed 1 34.43%, seed 2 36.34%), so a mean over seeds can be told from either seed alone.
+fn eval_ballet_paper_soma(seed: &str) -> std::process::Output {
+    swarmlabel(&[
+        "eval",
+        s(&fixtures::trial(BALLET)),
+        "--protocol",
+        "soma",
+        "--method",
+        "paper",
+        "--seed",
+        seed,
+        "--json",
+    ])
+}
+
+#[test]
+fn eval_over_two_seeds_prints_a_row_per_seed_and_their_mean_and_spread() {
+    let both = eval_ballet_paper_soma("1,2");
+    assert!(both.status.success(), "{}", stderr(&both));
+    let out = stdout(&both);
+    assert!(
+        out.starts_with("| trial | protocol | method | seed | markers |"),
+        "{out}"
+    );
+    let rows: Vec<&str> = out
+        .lines()
+        .filter(|l| l.starts_with("| ballet_reduced.trc | soma | paper |"))
+        .collect();
+    assert_eq!(rows.len(), 2, "{out}");
+    assert!(rows[0].starts_with("| ballet_reduced.trc | soma | paper | 1 | 41 | 100 |"));
+    assert!(rows[1].starts_with("| ballet_reduced.trc | soma | paper | 2 | 41 | 100 |"));
+
+    let single: Vec<f64> = ["1", "2"]
+        .iter()
+        .map(|seed| {
+            let o = eval_ballet_paper_soma(seed);
+            assert!(o.status.success(), "{}", stderr(&o));
+            last_json_line(&o)["accuracy"].as_f64().unwrap()
+        })
+        .collect();
+    assert!((single[0] - single[1]).abs() > 0.005, "{single:?}");
+    let json = last_json_line(&both);
+    let accuracy = json["accuracy"].as_f64().unwrap();
+    assert!(
+        (accuracy - (single[0] + single[1]) / 2.0).abs() < 1e-12,
+        "{json}"
+    );
+    assert_eq!(json["seeds"], serde_json::json!([1, 2]));
+    let by_seed: Vec<f64> = json["accuracy_by_seed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(by_seed, single);
+    // The sample standard deviation of two values is their distance over the square root of two.
+    let spread = json["accuracy_sd_over_seeds"].as_f64().unwrap();
+    let expected = (single[0] - single[1]).abs() / 2f64.sqrt();
+    assert!((spread - expected).abs() < 1e-12, "{json}");
+    assert_eq!(json["frames"], 200);
+    assert_eq!(json["runs"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn eval_wide_over_seeds_averages_cells_and_adds_the_spread_rows() {
+    let o = swarmlabel(&[
+        "eval",
+        s(&fixtures::trial(BALLET)),
+        "--protocol",
+        "soma",
+        "--method",
+        "paper",
+        "--seed",
+        "1-2",
+        "--wide",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let json = last_json_line(&o);
+    let accuracy = json["accuracy"].as_f64().unwrap();
+    let lowest = json["min_accuracy"].as_f64().unwrap();
+    let spread = json["accuracy_sd_over_seeds"].as_f64().unwrap();
+    // Same table shape as with one seed: one row for the trial, its cell the mean over the two seeds.
+    let trial_rows: Vec<&str> = out
+        .lines()
+        .filter(|l| l.starts_with("| ballet_reduced.trc |"))
+        .collect();
+    assert_eq!(
+        trial_rows,
+        [format!(
+            "| ballet_reduced.trc | 41 | 100 | {:.2} |",
+            100.0 * accuracy
+        )]
+    );
+    assert!(
+        out.contains(&format!(
+            "| **sd over seeds %** | | | {:.2} |",
+            100.0 * spread
+        )),
+        "{out}"
+    );
+    assert!(
+        out.contains(&format!(
+            "| **lowest trial (any seed) %** | | | {:.2} |",
+            100.0 * lowest
+        )),
+        "{out}"
+    );
+}
+
+#[test]
+fn eval_refuses_a_bad_seed_list_as_a_usage_error() {
+    for (seeds, reason) in [
+        ("3-1", "the range `3-1` runs backwards"),
+        ("x", "`x` is not a seed"),
+        ("1,,2", "empty item"),
+        ("2,1-3", "seed 2 is given twice"),
+    ] {
+        let o = swarmlabel(&["eval", s(&fixtures::trial(BALLET)), "--seed", seeds]);
+        // Exit code 2 is clap's usage error: nothing was run.
+        assert_eq!(o.status.code(), Some(2), "{seeds}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("invalid value '{seeds}' for '--seed <SEEDS>'"))
+                && stderr(&o).contains(reason),
+            "{seeds}: {}",
+            stderr(&o)
+        );
+        assert!(stdout(&o).is_empty(), "{seeds}: {}", stdout(&o));
+    }
+}
