@@ -62,12 +62,18 @@ pub struct BodyModel {
     pub bounds: Vec<(f64, f64)>,
     /// The rotation grid of the global search, as rotations of the centred template.
     grid: Vec<Rotation3<f64>>,
+    /// The markers the global search scores rotations on: up to [`COARSE_MARKERS`], spread over the body
+    /// (farthest-point order from the marker farthest from the centre).
+    coarse: Vec<usize>,
     /// Whether the template's pair statistics come from a trial with motion: the median range (max − min) of the
     /// pairs under 450 mm is over 10 mm (about 30–130 mm for the walking, running, dancing and serving trials in
     /// ../shared/data, under 3 mm for the standing ones). Only then do `bounds` say how far apart two markers on
     /// different segments may be; a static trial's bounds are one pose's.
     pub dynamic: bool,
 }
+
+/// Markers the global rotation search scores on, at most.
+pub const COARSE_MARKERS: usize = 24;
 
 /// Neighbours added to a marker's group when its segment is small or unknown.
 const GROUP_MIN: usize = 4;
@@ -130,6 +136,7 @@ impl BodyModel {
             }
         }
         let grid = rotation_grid(&up);
+        let coarse = spread_subset(&reference, &centre, COARSE_MARKERS);
         let mut segment_of = vec![None; n];
         let mut segments: Vec<Vec<usize>> = Vec::new();
         for s in &template.segments {
@@ -184,6 +191,7 @@ impl BodyModel {
             anchors,
             bounds,
             grid,
+            coarse,
             dynamic,
         }
     }
@@ -217,6 +225,32 @@ impl BodyModel {
         }
         (checks, fails)
     }
+}
+
+/// Up to `k` indices of `points` spread over them: the point farthest from `centre`, then repeatedly the point
+/// farthest from those chosen.
+fn spread_subset(points: &[Point3<f64>], centre: &Point3<f64>, k: usize) -> Vec<usize> {
+    if points.len() <= k {
+        return (0..points.len()).collect();
+    }
+    let mut dist: Vec<f64> = points.iter().map(|p| (p - centre).norm_squared()).collect();
+    let mut chosen = Vec::with_capacity(k);
+    while chosen.len() < k {
+        let Some((i, _)) = dist
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| !chosen.contains(i))
+            .max_by(|a, b| a.1.total_cmp(b.1))
+        else {
+            break;
+        };
+        chosen.push(i);
+        for (j, d) in dist.iter_mut().enumerate() {
+            *d = d.min((points[j] - points[i]).norm_squared());
+        }
+    }
+    chosen.sort_unstable();
+    chosen
 }
 
 /// The three markers of `members` spanning the largest triangle, `None` for fewer than three or a degenerate set.
@@ -283,9 +317,14 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
         return None;
     }
     let data_centre = median_point(points)?;
-    let centred: Vec<Vector3<f64>> = model.reference.iter().map(|p| p - model.centre).collect();
+    let centred: Vec<Vector3<f64>> = model
+        .coarse
+        .iter()
+        .map(|&i| model.reference[i] - model.centre)
+        .collect();
     // Coarse score: capped squared nearest distance, so that limbs in another pose and missing markers cost a
-    // bounded amount instead of dominating.
+    // bounded amount instead of dominating; over a spread subset of the markers, which ranks the grid's
+    // rotations as well as all of them do at a fraction of the cost.
     let cap2 = 120.0f64 * 120.0;
     let mut scored: Vec<(f64, usize)> = model
         .grid
