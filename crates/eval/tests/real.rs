@@ -213,3 +213,29 @@ fn tennis_serve_wrong_names_blocking_right_ones_are_repaired() {
     );
     assert!(e.scores.wrong_name <= 1200, "{} wrong", e.scores.wrong_name);
 }
+
+/// Anonymous per-frame points are linked into fragments where they leave no doubt, so a fast-swinging limb is
+/// not lost between two frames: PiG Motion under soma + yaw with every frame's points shuffled (seed 1) was named
+/// 90.20% before the linking, as fragments it is named like tracklets input.
+#[test]
+fn pig_motion_points_input_is_named_like_fragments() {
+    let t = load(
+        "BTKData--Input__C3DSamples__PiG__PiG_Motion-FlatFoot-Full.c3d",
+        usize::MAX,
+    );
+    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
+    let options = CorruptOptions {
+        protocol: Protocol::Soma,
+        rotate: Rotate::Yaw,
+        input: swarmlabel_eval::InputForm::Points,
+        up: template.up,
+        ..Default::default()
+    };
+    let e = evaluate(&t, &template, Method::Auto, &options);
+    // Measured 0.9983.
+    assert!(
+        e.scores.accuracy >= 0.99,
+        "accuracy {:.4}",
+        e.scores.accuracy
+    );
+}

@@ -3,7 +3,8 @@
 //!
 //! 1. The input's trajectories are cut into *fragments*: contiguous runs, split again at implausible jumps (a
 //!    second difference far beyond what the trial's motion shows: a swap of two markers inside one trajectory).
-//!    When trajectories carry no identity at all (every frame's points in a new order) each point stands alone.
+//!    When trajectories carry no identity at all (every frame's points in a new order) fragments are built by
+//!    linking points that leave no doubt ([`crate::linking`]).
 //! 2. [`crate::tracking::track`] boots a frame and tracks forwards and backwards.
 //! 3. [`crate::tracking::vote`] names whole fragments by majority; existing names of a partly labelled input count
 //!    as votes too, so good labels stay and labels that disagree with the geometry are reported.
@@ -69,6 +70,8 @@ pub struct AutoOptions {
     pub cross_boots: usize,
     /// Share by which a boot's names must lower the labelling's pair-distance error to be taken.
     pub cross_margin: f64,
+    /// Linking anonymous points into fragments ([`crate::linking`]); `None` labels them point by point.
+    pub link: Option<crate::linking::LinkOptions>,
     /// The whole-trial local search on fragment names ([`crate::consistency`]); `None` turns it off.
     pub consistency: Option<crate::consistency::ConsistencyOptions>,
 }
@@ -84,6 +87,7 @@ impl Default for AutoOptions {
             leftovers: crate::tracking::LeftoverOptions::default(),
             cross_boots: 9,
             cross_margin: 0.03,
+            link: Some(crate::linking::LinkOptions::default()),
             consistency: Some(crate::consistency::ConsistencyOptions::default()),
         }
     }
@@ -171,8 +175,13 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
         }
     }
     obs.start.push(obs.points.len());
+    // Anonymous points: fragments where the points themselves leave no doubt.
+    let linked = match (&options.link, kind) {
+        (Some(l), InputKind::Points) => Some(crate::linking::link(&mut obs, l)),
+        _ => None,
+    };
     let tracked = track(model, &obs, &options.track);
-    let mut span = vec![(usize::MAX, 0usize); frag_traj.len()];
+    let mut span = vec![(usize::MAX, 0usize); linked.unwrap_or(frag_traj.len())];
     for f in 0..frames {
         for k in obs.frame(f) {
             let g = obs.fragment[k];
@@ -200,16 +209,20 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
         })
         .collect();
     let mut names = vec![None; frames * nt];
-    let fragments = frag_traj.len();
+    let fragments = linked.unwrap_or(frag_traj.len());
     let mut frag_names = Vec::new();
-    if kind == InputKind::Points {
+    if kind == InputKind::Points && linked.is_none() {
         for f in 0..frames {
             for k in obs.frame(f) {
                 names[f * nt + obs_traj[k] as usize] = tracked.labels[k];
             }
         }
     } else {
-        let prior: Vec<Option<u32>> = frag_traj.iter().map(|&(t, _)| prior_of_traj[t]).collect();
+        let prior: Vec<Option<u32>> = match linked {
+            // A point's column says nothing about it.
+            Some(nf) => vec![None; nf],
+            None => frag_traj.iter().map(|&(t, _)| prior_of_traj[t]).collect(),
+        };
         frag_names = vote(
             &obs,
             &tracked.labels,

@@ -21,6 +21,7 @@ pub mod boot;
 pub mod calibration;
 pub mod consistency;
 pub mod experiment;
+pub mod linking;
 pub mod paper;
 pub mod registration;
 pub mod report;
