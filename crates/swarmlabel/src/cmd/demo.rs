@@ -304,20 +304,24 @@ fn fill_gaps(d: &mut Demo) -> anyhow::Result<()> {
         ..Default::default()
     };
     rec.save_as(&trial, &d.filled_path, &save_opts)?;
-    // The figure's truth knows every hidden point, so the fill can be scored too.
-    let truth = d.truth_trial.as_ref().context("the figure was not built")?;
+    // The figure's true positions (before noise and occlusion) know every hidden point, so the fill can be
+    // scored too.
+    let poses = synthetic::turning_poses(&d.opts);
     let (mut sq, mut n) = (0.0, 0usize);
-    for f in 0..trial.frames().min(truth.frames()) {
-        for k in 0..markers {
+    for (f, pose) in poses.iter().enumerate().take(trial.frames()) {
+        for (k, q) in pose.iter().enumerate().take(markers) {
             if trial.origin(f, k) == trial::Origin::Filled
-                && let (Some(p), Some(q)) = (trial.get(f, k), truth.get(f, k))
+                && let Some(p) = trial.get(f, k)
             {
                 sq += (p - q).norm_squared();
                 n += 1;
             }
         }
     }
-    let rmse = if n == 0 { 0.0 } else { (sq / n as f64).sqrt() };
+    let rmse = (n > 0).then(|| (sq / n as f64).sqrt());
+    let rmse_text = rmse.map_or("no filled point to score".to_owned(), |r| {
+        format!("RMSE {r:.1} mm against the true positions")
+    });
     let mut by_method = std::collections::BTreeMap::<&str, usize>::new();
     for g in report
         .gaps
@@ -336,12 +340,10 @@ fn fill_gaps(d: &mut Demo) -> anyhow::Result<()> {
         report.filled_points,
         methods.join(", ")
     );
-    println!(
-        "   filled points marked as interpolated (residual 0, camera mask 0); RMSE against the truth {rmse:.1} mm"
-    );
+    println!("   filled points marked as interpolated (residual 0, camera mask 0); {rmse_text}");
     println!("   {}  filled", d.filled_path.display());
     d.summary.push(format!(
-        "gap filling: {} points filled, RMSE {rmse:.1} mm against the truth",
+        "gap filling: {} points filled, {rmse_text}",
         report.filled_points
     ));
     Ok(())

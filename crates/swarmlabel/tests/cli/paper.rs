@@ -45,6 +45,16 @@ fn demo_labels_fills_and_views_then_its_file_labels_with_the_paper_method() {
         stdout(&o)
     );
     let out = stdout(&o);
+    // Measured: the robust labeller names every point too (88.95% before anonymous points were linked into
+    // fragments), and the fill is scored against the figure's true positions (2.1 mm).
+    assert!(out.contains("robust labeller: 100.00% correct"), "{out}");
+    let rmse: f64 = out
+        .split("RMSE ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(f64::NAN);
+    assert!(rmse > 0.5 && rmse < 5.0, "fill RMSE {rmse} mm");
     for step in [
         "robust labeller:",
         "paper method:",
