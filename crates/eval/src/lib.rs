@@ -101,12 +101,16 @@ pub struct Corrupted {
     pub truth: Vec<Option<u32>>,
     /// Whether each cell is an added ghost.
     pub ghost: Vec<bool>,
+    /// Whether each cell comes from a trajectory the ground truth leaves anonymous (`*12`, `U7`: a point the lab
+    /// did not label). What it is, is unknown, so it is not scored: naming it is neither right nor wrong.
+    pub unknown: Vec<bool>,
     pub ghost_observations: usize,
     pub occluded_observations: usize,
 }
 
-/// An input point with its truth: position, template marker index, whether it is a ghost.
-type Cell = (Point3<f64>, Option<u32>, bool);
+/// An input point with its truth: position, template marker index, whether it is a ghost, whether its truth is
+/// unknown.
+type Cell = (Point3<f64>, Option<u32>, bool, bool);
 
 struct Rng(Xoshiro256PlusPlus);
 
@@ -141,6 +145,11 @@ pub fn corrupt(labelled: &Trial, names: &[String], options: &CorruptOptions) -> 
         .labels
         .iter()
         .map(|l| names.iter().position(|n| n == bare(l)).map(|i| i as u32))
+        .collect();
+    let unknown_of: Vec<bool> = labelled
+        .labels
+        .iter()
+        .map(|l| label::calibration::is_anonymous(l))
         .collect();
     // Rotation and offset.
     let transform = match options.rotate {
@@ -314,12 +323,16 @@ pub fn corrupt(labelled: &Trial, names: &[String], options: &CorruptOptions) -> 
                     match src {
                         Source::Marker(t) => {
                             if let Some(p) = present[f * nt + t] {
-                                cells.push((f, column_of[i], (p, truth_of[t], false)));
+                                cells.push((
+                                    f,
+                                    column_of[i],
+                                    (p, truth_of[t], false, unknown_of[t]),
+                                ));
                             }
                         }
                         Source::Ghost(g) => {
                             if let Some(p) = ghost_point(g, f) {
-                                cells.push((f, column_of[i], (p, None, true)));
+                                cells.push((f, column_of[i], (p, None, true, false)));
                             }
                         }
                     }
@@ -333,12 +346,12 @@ pub fn corrupt(labelled: &Trial, names: &[String], options: &CorruptOptions) -> 
                     match src {
                         Source::Marker(t) => {
                             if let Some(p) = present[f * nt + t] {
-                                per_frame[f].push((p, truth_of[t], false));
+                                per_frame[f].push((p, truth_of[t], false, unknown_of[t]));
                             }
                         }
                         Source::Ghost(g) => {
                             if let Some(p) = ghost_point(g, f) {
-                                per_frame[f].push((p, None, true));
+                                per_frame[f].push((p, None, true, false));
                             }
                         }
                     }
@@ -363,17 +376,20 @@ pub fn corrupt(labelled: &Trial, names: &[String], options: &CorruptOptions) -> 
     input.first_frame = labelled.first_frame;
     let mut truth = vec![None; frames * columns];
     let mut ghost = vec![false; frames * columns];
+    let mut unknown = vec![false; frames * columns];
     let mut ghost_observations = 0;
-    for (f, c, (p, tr, gh)) in cells {
+    for (f, c, (p, tr, gh, un)) in cells {
         input.set(f, c, Some(p));
         truth[f * columns + c] = tr;
         ghost[f * columns + c] = gh;
+        unknown[f * columns + c] = un;
         ghost_observations += usize::from(gh);
     }
     Corrupted {
         input,
         truth,
         ghost,
+        unknown,
         ghost_observations,
         occluded_observations,
     }
@@ -408,6 +424,8 @@ pub struct Scores {
     /// Ghost observations, and those given a name.
     pub ghosts: usize,
     pub ghosts_named: usize,
+    /// Points whose truth is unknown (trajectories the ground truth leaves anonymous), not scored.
+    pub unscored: usize,
     /// Input fragments (contiguous runs of a column) whose every point got its true name (or none, for ghosts).
     pub tracklets: usize,
     pub tracklet_accuracy: f64,
@@ -422,12 +440,18 @@ pub fn score(c: &Corrupted, predicted: &[Option<u32>], markers: usize) -> Scores
     let mut fn_ = vec![0usize; markers + 1];
     let (mut obs, mut right, mut wrong, mut unnamed, mut ghosts, mut ghosts_named) =
         (0, 0, 0, 0, 0, 0);
+    let mut unscored = 0;
+    let unknown = |k: usize| c.unknown.get(k).copied().unwrap_or(false);
     for f in 0..frames {
         for col in 0..cols {
             if c.input.get(f, col).is_none() {
                 continue;
             }
             let k = f * cols + col;
+            if unknown(k) {
+                unscored += 1;
+                continue;
+            }
             let t = c.truth[k].map_or(none, |x| x as usize);
             let p = predicted
                 .get(k)
@@ -478,6 +502,9 @@ pub fn score(c: &Corrupted, predicted: &[Option<u32>], markers: usize) -> Scores
                 continue;
             }
             let k = f * cols + col;
+            if unknown(k) {
+                continue;
+            }
             let ok = predicted.get(k).copied().flatten() == c.truth[k];
             run_ok = Some(run_ok.unwrap_or(true) && ok);
         }
@@ -498,6 +525,7 @@ pub fn score(c: &Corrupted, predicted: &[Option<u32>], markers: usize) -> Scores
         unnamed,
         ghosts,
         ghosts_named,
+        unscored,
         tracklets,
         tracklet_accuracy: if tracklets > 0 {
             good as f64 / tracklets as f64
