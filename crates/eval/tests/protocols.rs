@@ -70,13 +70,15 @@ fn each_corruption_alone_and_all_together() {
     let (t, template) = figure();
     // (what, options, accuracy floor)
     let cases = [
-        // Measured when written: 1.0, 0.896, 1.0, 1.0, 0.889, 0.874, 0.818, 0.860, 0.993. Five of the figure's
-        // 14 markers occluded per frame is a third of the body: occlusion is what costs accuracy here.
+        // Measured: 1.0, 0.926, 1.0, 1.0, 0.944, 0.936, 0.908, 0.977, 1.0 (when first written, before the
+        // whole-trial consistency search and the linking of points: 0.896, 0.889, 0.874, 0.818, 0.860 for the
+        // occluded cases, 0.993 for points). Five of the figure's 14 markers occluded per frame is a third of the
+        // body: occlusion is what costs accuracy here.
         ("clean", CorruptOptions::default(), 0.999),
-        ("occlusion", soma(5, 0, 0), 0.89),
+        ("occlusion", soma(5, 0, 0), 0.92),
         ("ghosts", soma(0, 3, 0), 0.999),
         ("breaks", soma(0, 0, 50), 0.999),
-        ("all", soma(5, 3, 50), 0.88),
+        ("all", soma(5, 3, 50), 0.935),
         (
             "all, turned in SO(3)",
             CorruptOptions {
@@ -84,7 +86,7 @@ fn each_corruption_alone_and_all_together() {
                 seed: 3,
                 ..soma(5, 3, 50)
             },
-            0.87,
+            0.925,
         ),
         (
             "all, seed 3",
@@ -92,7 +94,7 @@ fn each_corruption_alone_and_all_together() {
                 seed: 3,
                 ..soma(5, 3, 50)
             },
-            0.81,
+            0.9,
         ),
         (
             "all, so3 seed 1",
@@ -100,7 +102,7 @@ fn each_corruption_alone_and_all_together() {
                 rotate: Rotate::So3,
                 ..soma(5, 3, 50)
             },
-            0.85,
+            0.97,
         ),
         (
             "points",
@@ -108,7 +110,7 @@ fn each_corruption_alone_and_all_together() {
                 input: InputForm::Points,
                 ..CorruptOptions::default()
             },
-            0.99,
+            0.999,
         ),
     ];
     for (what, options, floor) in cases {

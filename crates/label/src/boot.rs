@@ -326,20 +326,33 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     // bounded amount instead of dominating; over a spread subset of the markers, which ranks the grid's
     // rotations as well as all of them do at a fraction of the cost.
     let cap2 = 120.0f64 * 120.0;
-    let mut scored: Vec<(f64, usize)> = model
-        .grid
-        .iter()
-        .enumerate()
-        .map(|(k, r)| {
-            let mut s = 0.0;
-            for q in &centred {
-                let x = data_centre + r * q;
-                s += nearest2(points, &x).min(cap2);
+    // Only the best rotations matter (the candidates are picked from the top of the ranking), so a rotation
+    // whose partial sum already exceeds the worst of the best KEEP found so far is dropped early: the sum only
+    // grows.
+    const KEEP: usize = 64;
+    let mut scored: Vec<(f64, usize)> = Vec::with_capacity(KEEP + 1);
+    let mut limit = f64::INFINITY;
+    for (k, r) in model.grid.iter().enumerate() {
+        let mut s = 0.0;
+        for q in &centred {
+            let x = data_centre + r * q;
+            s += nearest2(points, &x).min(cap2);
+            if s > limit {
+                break;
             }
-            (s, k)
-        })
-        .collect();
-    scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+        }
+        if s > limit {
+            continue;
+        }
+        let at = scored.partition_point(|e| e.0 <= s);
+        scored.insert(at, (s, k));
+        if scored.len() > KEEP {
+            scored.pop();
+        }
+        if scored.len() == KEEP {
+            limit = scored[KEEP - 1].0;
+        }
+    }
     let mut chosen: Vec<Rotation3<f64>> = Vec::new();
     for (_, k) in &scored {
         let r = model.grid[*k];

@@ -172,11 +172,11 @@ pub fn improve(
     };
     // A quick score of fragment g as marker i at a few frames, against the current holders, and the best it
     // could be (every pair checked passing).
-    let quick = |holder: &[usize], g: usize, i: usize| -> (f64, f64) {
+    let quick_at = |holder: &[usize], g: usize, i: usize, frames: usize| -> (f64, f64) {
         let list = &samples[g];
-        let step = (list.len() / 4).max(1);
+        let step = (list.len() / frames).max(1);
         let (mut s, mut top) = (0.0, 0.0);
-        for &(f, k) in list.iter().step_by(step) {
+        for &(f, k) in list.iter().skip(list.len() % step / 2).step_by(step) {
             let p = obs.points[k];
             for pair in &near[i] {
                 let h = holder[f * n + pair.other];
@@ -189,6 +189,7 @@ pub fn improve(
         }
         (s, top)
     };
+    let quick = |holder: &[usize], g: usize, i: usize| quick_at(holder, g, i, 4);
     let set_name = |holder: &mut [usize], names: &mut [Option<u32>], g: usize, to: Option<u32>| {
         if let Some(i) = names[g] {
             for &(f, k) in &frag_obs[g] {
@@ -208,9 +209,20 @@ pub fn improve(
     order.sort_by(|&a, &b| frag_obs[b].len().cmp(&frag_obs[a].len()).then(a.cmp(&b)));
     let mut moves = 0;
     let mut quick_scores: Vec<(f64, usize)> = Vec::with_capacity(n);
+    let span: Vec<(usize, usize)> = frag_obs
+        .iter()
+        .map(|l| (l.first().map_or(0, |x| x.0), l.last().map_or(0, |x| x.0)))
+        .collect();
+    // Fragments worth a visit: all at first, then those sharing frames with a fragment that changed.
+    let mut visit = vec![true; nf];
+    let mut changed: Vec<usize> = Vec::new();
     for _ in 0..opts.sweeps {
         let mut moved = 0;
+        changed.clear();
         for &g in &order {
+            if !visit[g] {
+                continue;
+            }
             let a = names[g];
             // A name that (nearly) every pair check confirms is left alone.
             if let Some(i) = a {
@@ -219,12 +231,17 @@ pub fn improve(
                     continue;
                 }
             }
-            // Candidate names: the best few by the quick score.
+            // Candidate names: the best few by the quick score, among the best by one frame's.
             quick_scores.clear();
             for i in 0..n {
                 if Some(i as u32) != a {
-                    quick_scores.push((quick(&holder, g, i).0, i));
+                    quick_scores.push((quick_at(&holder, g, i, 1).0, i));
                 }
+            }
+            quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
+            quick_scores.truncate(2 * opts.candidates);
+            for q in quick_scores.iter_mut() {
+                q.0 = quick(&holder, g, q.1).0;
             }
             quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
             let mut best: Option<(f64, Move)> = None;
@@ -302,12 +319,18 @@ pub fn improve(
                 for &(c, to) in &change {
                     set_name(&mut holder, names, c, to);
                 }
+                changed.extend(change.iter().map(|c| c.0));
                 moved += 1;
             }
         }
         moves += moved;
         if moved == 0 {
             break;
+        }
+        for (g, v) in visit.iter_mut().enumerate() {
+            *v = changed
+                .iter()
+                .any(|&c| span[c].0 <= span[g].1 && span[g].0 <= span[c].1);
         }
     }
     moves

@@ -1052,9 +1052,25 @@ pub fn name_leftovers(
                 if cont.is_finite() && !list.iter().all(|&(f, _)| holder[f * n + i] == usize::MAX) {
                     cont = f64::INFINITY;
                 }
-                // Cheap test at the middle frame first.
-                let rigid = predict(&holder, fm, i)
-                    .filter(|(q, gate)| (obs.points[km] - q).norm() <= 3.0 * gate);
+                // Cheap tests at the middle frame first: the rigid pairs of the name (twice their tolerance, so a
+                // fit that would pass is never ruled out here), then the group's fit.
+                let (mut checks, mut fails) = (0, 0);
+                for &e in &model.pairs_of[i] {
+                    let pair = &model.pairs[e];
+                    let other = if pair.a == i { pair.b } else { pair.a };
+                    let h = holder[fm * n + other];
+                    if h != usize::MAX {
+                        checks += 1;
+                        let d = (obs.points[h] - obs.points[km]).norm();
+                        fails += usize::from((d - pair.mean_mm).abs() > 2.0 * pair.tol_mm);
+                    }
+                }
+                let rigid = if checks >= 2 && 2 * fails > checks {
+                    None
+                } else {
+                    predict(&holder, fm, i)
+                        .filter(|(q, gate)| (obs.points[km] - q).norm() <= 3.0 * gate)
+                };
                 if rigid.is_none() {
                     if cont.is_finite() {
                         scored.push((cont, i));
