@@ -2,6 +2,7 @@
 //! what it got. A developer's tool for finding the labeller's failure modes.
 //!
 //! `cargo run --release -p swarmlabel-eval --example diagnose -- FILE [clean|soma] [none|yaw|so3] [SEED] [points]`
+//! (`DIAG_TEMPLATE=subject.toml` to label against a template instead of one calibrated from the trial)
 
 use label::auto::{AutoOptions, InputKind, assign_with_model};
 use label::boot::BodyModel;
@@ -26,7 +27,11 @@ fn main() {
     let seed = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
     let points = args.get(4).is_some_and(|s| s == "points");
     let rec = mocap_io::load(std::path::Path::new(path)).expect("readable trial");
-    let template = calibrate(&rec.trial, &CalibrateOptions::default()).expect("calibrates");
+    // DIAG_TEMPLATE=subject.toml labels against that template instead of one calibrated from the trial.
+    let template = match std::env::var("DIAG_TEMPLATE") {
+        Ok(t) => label::template::Template::load(&t).expect("readable template"),
+        Err(_) => calibrate(&rec.trial, &CalibrateOptions::default()).expect("calibrates"),
+    };
     let names: Vec<String> = template.marker_names().map(str::to_owned).collect();
     let c = corrupt(
         &rec.trial,

@@ -58,7 +58,8 @@ fn static_calibrated_walk_and_turn() {
     let template = calibrate(&statik, &CalibrateOptions::default()).unwrap();
     // (trial, protocol, rotation, accuracy floor): measured values in the comments.
     for (name, protocol, rotate, floor) in [
-        // Measured 0.970 and 0.880: a standing template on a walking subject; limbs are the hard part. (Before the
+        // Measured 1.000 and 0.896 (0.970 and 0.880 before the orientation checks undid a LASI/RASI mirror): a
+        // standing template on a walking subject; limbs are the hard part. (Before the
         // foot model's segment axes and joint centres were recognised as model outputs they counted as
         // markers, easy ones, and these read 0.848 and 0.747; then 0.746 and 0.690 until the virtual copies of
         // markers, LD1M0 on LD1M, were left out and the whole-trial consistency search came.)
@@ -66,7 +67,7 @@ fn static_calibrated_walk_and_turn() {
             "biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d",
             Protocol::Clean,
             Rotate::None,
-            0.96,
+            0.99,
         ),
         (
             "biomechzoo-mcgill--HC002D__Turn__HC002D25.c3d",

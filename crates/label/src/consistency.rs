@@ -10,7 +10,10 @@
 //!   the distance is within the pair's bounds, −w·(1 + excess / slack) (at most −3w) when it is not. A pair's
 //!   weight w falls with the width of its bounds (a rigid pair says much, a pair across a joint little). A
 //!   template from a standing trial knows one pose only ([`BodyModel::dynamic`]): it is judged on its rigid group
-//!   pairs ([`BodyModel::pairs`]) instead, with their tolerance. A right
+//!   pairs ([`BodyModel::pairs`]) instead, with their tolerance. Pair distances cannot tell a marker set from its
+//!   mirror image (LASI and RASI swapped about a sacrum marker); orientation checks can: each marker's triangles
+//!   with two rigid neighbours, and a far marker off their plane whose side does not change ([`Tetrahedron`]),
+//!   add +w when the signed volume has the reference's sign and −2w when it is flipped. A right
 //!   name gains from most of its pairs, a ghost's or a wrong one's loses, so naming, renaming and un-naming all
 //!   answer to one sum.
 //! - **Moves**, fragment by fragment, longest first: give fragment g another name b (whoever holds b during g's
@@ -34,6 +37,8 @@ pub struct ConsistencyOptions {
     pub sweeps: usize,
     /// Names tried in full per fragment (the most promising by a quick score).
     pub candidates: usize,
+    /// Weight of one orientation check, against a pair check's 1 at most (0 turns them off); see [`tetrahedra`].
+    pub chirality: f64,
 }
 
 impl Default for ConsistencyOptions {
@@ -43,12 +48,135 @@ impl Default for ConsistencyOptions {
             min_gain: 0.5,
             sweeps: 4,
             candidates: 4,
+            chirality: 1.0,
         }
     }
 }
 
 /// No observation.
 const NONE: usize = usize::MAX;
+
+/// An orientation check of marker `i`: two markers rigidly tied to it (`a`, `b`) and a far marker `c` well off
+/// their plane, with the signed volume of (i, a, b, c) in the reference pose. Pair distances are the same for a
+/// marker set and its mirror image (left and right markers of a symmetric cluster swapped); the side of the
+/// triangle's plane a far marker is on is not.
+#[derive(Debug, Clone)]
+struct Tetrahedron {
+    a: usize,
+    b: usize,
+    c: usize,
+    volume: f64,
+}
+
+impl Tetrahedron {
+    /// Whether marker `i` at `p` with its partners at `a`, `b`, `c` has the reference's orientation; `None` when
+    /// the four are too near a plane to say (under a quarter of the reference volume).
+    fn agrees(
+        &self,
+        p: &nalgebra::Point3<f64>,
+        a: &nalgebra::Point3<f64>,
+        b: &nalgebra::Point3<f64>,
+        c: &nalgebra::Point3<f64>,
+    ) -> Option<bool> {
+        let v = (a - p).dot(&(b - p).cross(&(c - p)));
+        (v.abs() >= 0.25 * self.volume.abs()).then_some((v > 0.0) == (self.volume > 0.0))
+    }
+}
+
+/// Markers rigidly tied to `i`: calibration ranges under 10 mm in a template from motion; the marker's segment
+/// (else its group) in a standing one, where every pair looks rigid.
+fn rigid_neighbours(model: &BodyModel, i: usize) -> Vec<usize> {
+    let n = model.len();
+    if !model.dynamic {
+        return match model.segment_of[i] {
+            Some(s) if model.segments[s].len() >= 3 => model.segments[s]
+                .iter()
+                .copied()
+                .filter(|&k| k != i)
+                .collect(),
+            _ => model.groups[i].clone(),
+        };
+    }
+    let mut out: Vec<(f64, usize)> = (0..n)
+        .filter(|&k| k != i)
+        .filter_map(|k| {
+            let (lo, hi) = model.bounds[i * n + k];
+            let mid = 0.5 * (lo + hi);
+            // The bounds are the calibration's range widened by 5 mm + 10 % on each side.
+            let range = (hi - lo) - 2.0 * (5.0 + 0.1 * mid);
+            (lo.is_finite() && mid < 450.0 && range < 10.0).then_some((mid, k))
+        })
+        .collect();
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out.into_iter().take(6).map(|x| x.1).collect()
+}
+
+/// For each marker, up to 6 orientation checks ([`Tetrahedron`]): a well-shaped triangle of the marker and two
+/// rigid neighbours, and an apex 250–900 mm away at least 35° off the triangle's plane in the reference pose (so
+/// that ordinary motion leaves it on the same side), steepest first, each apex used once.
+fn tetrahedra(model: &BodyModel) -> Vec<Vec<Tetrahedron>> {
+    let n = model.len();
+    let r = &model.reference;
+    // In a template from motion, the apex's distances to the triangle must have stayed within 15 %: then its
+    // place relative to the triangle changed little, and the volume, which cannot change sign without passing
+    // through zero, kept its sign over the whole calibration trial. (A standing template knows one pose; there
+    // the 35° elevation alone has to do.)
+    let steady = |x: usize, c: usize| {
+        if !model.dynamic {
+            return true;
+        }
+        let (lo, hi) = model.bounds[x * n + c];
+        let mid = 0.5 * (lo + hi);
+        let range = (hi - lo) - 2.0 * (5.0 + 0.1 * mid);
+        lo.is_finite() && range <= 0.25 * mid
+    };
+    (0..n)
+        .map(|i| {
+            let rigid = rigid_neighbours(model, i);
+            let mut found: Vec<(f64, Tetrahedron)> = Vec::new();
+            for (x, &a) in rigid.iter().enumerate() {
+                for &b in rigid.iter().skip(x + 1) {
+                    let (ea, eb) = (r[a] - r[i], r[b] - r[i]);
+                    let normal = ea.cross(&eb);
+                    if normal.norm() < 0.3 * ea.norm() * eb.norm() {
+                        continue; // a sliver: its plane is poorly defined
+                    }
+                    let unit = normal / normal.norm();
+                    for c in 0..n {
+                        if c == i || c == a || c == b {
+                            continue;
+                        }
+                        let ec = r[c] - r[i];
+                        let d = ec.norm();
+                        if !(250.0..=900.0).contains(&d) {
+                            continue;
+                        }
+                        let elevation = ec.dot(&unit).abs() / d;
+                        if elevation >= 0.57 && steady(i, c) && steady(a, c) && steady(b, c) {
+                            found.push((
+                                elevation,
+                                Tetrahedron {
+                                    a,
+                                    b,
+                                    c,
+                                    volume: ea.dot(&eb.cross(&ec)),
+                                },
+                            ));
+                        }
+                    }
+                }
+            }
+            found.sort_by(|p, q| q.0.total_cmp(&p.0));
+            let mut out: Vec<Tetrahedron> = Vec::new();
+            for (_, t) in found {
+                if out.len() < 6 && out.iter().all(|o| o.c != t.c) {
+                    out.push(t);
+                }
+            }
+            out
+        })
+        .collect()
+}
 
 /// A move: fragments and the names they take.
 type Move = Vec<(usize, Option<u32>)>;
@@ -139,6 +267,37 @@ pub fn improve(
         }
     }
     let frag = |k: usize| obs.fragment[k] as usize;
+    let tetra = if opts.chirality > 0.0 {
+        tetrahedra(model)
+    } else {
+        vec![Vec::new(); n]
+    };
+    // Orientation checks of marker i at p in frame f: +w for each of its tetrahedra whose volume has the
+    // reference's sign, -2w for each whose sign is flipped (a mirror image); near-flat ones say nothing.
+    let chiral = |holder: &[usize], f: usize, p: &nalgebra::Point3<f64>, i: usize| -> (f64, f64) {
+        let (mut s, mut top) = (0.0, 0.0);
+        for t in &tetra[i] {
+            let (ha, hb, hc) = (
+                holder[f * n + t.a],
+                holder[f * n + t.b],
+                holder[f * n + t.c],
+            );
+            if ha == NONE || hb == NONE || hc == NONE {
+                continue;
+            }
+            let Some(agrees) = t.agrees(p, &obs.points[ha], &obs.points[hb], &obs.points[hc])
+            else {
+                continue;
+            };
+            top += opts.chirality;
+            s += if agrees {
+                opts.chirality
+            } else {
+                -2.0 * opts.chirality
+            };
+        }
+        (s, top)
+    };
     let pair_score = |p: &Pair, d: f64| -> f64 {
         let excess = (p.lo - d).max(d - p.hi);
         if excess <= 0.0 {
@@ -165,6 +324,7 @@ pub fn improve(
                     let v = pair_score(pair, (p - obs.points[h]).norm());
                     s += if set.contains(&frag(h)) { 0.5 * v } else { v };
                 }
+                s += chiral(holder, f, &p, i).0;
             }
             total += s * sample_weight[c];
         }
@@ -186,6 +346,9 @@ pub fn improve(
                 s += pair_score(pair, (p - obs.points[h]).norm());
                 top += pair.weight;
             }
+            let (cs, ct) = chiral(holder, f, &p, i);
+            s += cs;
+            top += ct;
         }
         (s, top)
     };
@@ -359,6 +522,31 @@ mod tests {
             o.start.push(o.points.len());
         }
         o
+    }
+
+    #[test]
+    fn a_mirror_image_fails_every_orientation_check() {
+        // The built-in set's pose alone, as a standing template knows it.
+        let mut template = crate::template::Template::paper14();
+        template.distances.clear();
+        let model = BodyModel::new(&template);
+        assert!(!model.dynamic);
+        let tetra = tetrahedra(&model);
+        let checks: usize = tetra.iter().map(Vec::len).sum();
+        assert!(checks >= 14, "{checks} orientation checks");
+        let r = &model.reference;
+        // The same pose reflected left for right (y → −y): every pair distance is the same.
+        let mirror: Vec<nalgebra::Point3<f64>> = r
+            .iter()
+            .map(|p| nalgebra::Point3::new(p.x, -p.y, p.z))
+            .collect();
+        for (i, list) in tetra.iter().enumerate() {
+            for t in list {
+                assert_eq!(t.agrees(&r[i], &r[t.a], &r[t.b], &r[t.c]), Some(true));
+                let m = |k: usize| &mirror[k];
+                assert_eq!(t.agrees(m(i), m(t.a), m(t.b), m(t.c)), Some(false));
+            }
+        }
     }
 
     #[test]
