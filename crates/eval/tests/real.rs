@@ -240,3 +240,27 @@ fn pig_motion_points_input_is_named_like_fragments() {
         e.scores.accuracy
     );
 }
+
+/// A flat, left/right-symmetric cluster labelled as its mirror image is turned back as a whole: pyomeca's
+/// markers_analogs under soma + yaw with seed 3, whose first boot named the 8-marker cluster (gauche/droite,
+/// avant/arriere) mirrored for the whole trial (accuracy 0.8445). Pair distances are the same either way; the
+/// orientation checks against far markers and the mirror move of the consistency search repair it.
+#[test]
+fn a_mirrored_symmetric_cluster_is_turned_back() {
+    let t = load("pyomeca--tests__data__markers_analogs.c3d", usize::MAX);
+    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
+    let options = CorruptOptions {
+        protocol: Protocol::Soma,
+        rotate: Rotate::Yaw,
+        seed: 3,
+        up: template.up,
+        ..Default::default()
+    };
+    let e = evaluate(&t, &template, Method::Auto, &options);
+    // Measured 1.0000 (0 wrong, 1 unnamed).
+    assert!(
+        e.scores.accuracy >= 0.995,
+        "accuracy {:.4}",
+        e.scores.accuracy
+    );
+}

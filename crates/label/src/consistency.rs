@@ -178,6 +178,57 @@ fn tetrahedra(model: &BodyModel) -> Vec<Vec<Tetrahedron>> {
         .collect()
 }
 
+/// For each segment that is its own mirror image in the reference pose (a plane maps every marker onto a marker
+/// of the segment, within 8 mm + 5 % of the segment's size, and at least one onto another), the markers it swaps:
+/// (marker, its mirror). A left/right-symmetric cluster labelled as its mirror image needs all its names swapped
+/// at once; one swap alone breaks the cluster's own distances.
+fn mirror_images(model: &BodyModel) -> Vec<Option<Vec<(usize, usize)>>> {
+    let r = &model.reference;
+    model
+        .segments
+        .iter()
+        .map(|seg| {
+            if seg.len() < 3 {
+                return None; // two markers: the plain exchange move covers it
+            }
+            let size = seg
+                .iter()
+                .flat_map(|&a| seg.iter().map(move |&b| (r[a] - r[b]).norm()))
+                .fold(0.0, f64::max);
+            let tol = 8.0 + 0.05 * size;
+            let mut best: Option<(f64, Vec<(usize, usize)>)> = None;
+            for (x, &p) in seg.iter().enumerate() {
+                for &q in seg.iter().skip(x + 1) {
+                    // The plane that swaps p and q: through their midpoint, normal along p - q.
+                    let Some(normal) = (r[p] - r[q]).try_normalize(1e-9) else {
+                        continue;
+                    };
+                    let mid = nalgebra::center(&r[p], &r[q]);
+                    let mut perm = Vec::with_capacity(seg.len());
+                    let mut worst: f64 = 0.0;
+                    for &k in seg {
+                        let reflected = r[k] - 2.0 * (r[k] - mid).dot(&normal) * normal;
+                        let (d, j) = seg
+                            .iter()
+                            .map(|&j| ((r[j] - reflected).norm(), j))
+                            .fold((f64::INFINITY, k), |a, b| if b.0 < a.0 { b } else { a });
+                        worst = worst.max(d);
+                        perm.push((k, j));
+                    }
+                    let bijective = seg
+                        .iter()
+                        .all(|&j| perm.iter().filter(|x| x.1 == j).count() == 1);
+                    if worst <= tol && bijective && best.as_ref().is_none_or(|b| worst < b.0) {
+                        best = Some((worst, perm));
+                    }
+                }
+            }
+            best.map(|(_, perm)| perm.into_iter().filter(|(k, j)| k != j).collect::<Vec<_>>())
+                .filter(|perm| perm.len() >= 2)
+        })
+        .collect()
+}
+
 /// A move: fragments and the names they take.
 type Move = Vec<(usize, Option<u32>)>;
 
@@ -368,6 +419,7 @@ pub fn improve(
             }
         }
     };
+    let mirrors = mirror_images(model);
     let mut order: Vec<usize> = (0..nf).filter(|&g| !frag_obs[g].is_empty()).collect();
     order.sort_by(|&a, &b| frag_obs[b].len().cmp(&frag_obs[a].len()).then(a.cmp(&b)));
     let mut moves = 0;
@@ -432,6 +484,52 @@ pub fn improve(
             };
             if a.is_some() {
                 consider(&mut holder, names, vec![(g, None)]);
+            }
+            // The mirror image of g's whole segment: every fragment holding one of its swapped names, from g's
+            // life outwards until no fragment holding one reaches beyond the stretch, takes the mirror name.
+            if let Some(perm) = a
+                .and_then(|i| model.segment_of[i as usize])
+                .and_then(|s| mirrors[s].as_ref())
+            {
+                let (mut lo, mut hi) = span[g];
+                let mut set: Vec<usize> = vec![g];
+                let (mut done_lo, mut done_hi) = (lo, lo);
+                let mut first = true;
+                loop {
+                    let mut grew = false;
+                    for f in lo..=hi {
+                        if !first && f >= done_lo && f <= done_hi {
+                            continue;
+                        }
+                        for &(k, _) in perm {
+                            let h = holder[f * n + k];
+                            if h != NONE && !set.contains(&frag(h)) {
+                                set.push(frag(h));
+                                grew = true;
+                            }
+                        }
+                    }
+                    (done_lo, done_hi, first) = (lo, hi, false);
+                    for &c in &set {
+                        lo = lo.min(span[c].0);
+                        hi = hi.max(span[c].1);
+                    }
+                    if !grew && (lo, hi) == (done_lo, done_hi) {
+                        break;
+                    }
+                }
+                let change: Move = set
+                    .iter()
+                    .filter_map(|&c| {
+                        let k = names[c]? as usize;
+                        perm.iter()
+                            .find(|x| x.0 == k)
+                            .map(|x| (c, Some(x.1 as u32)))
+                    })
+                    .collect();
+                if change.len() >= 2 {
+                    consider(&mut holder, names, change);
+                }
             }
             for &(q, b) in quick_scores.iter().take(opts.candidates) {
                 if q <= 0.0 {
@@ -547,6 +645,24 @@ mod tests {
                 assert_eq!(t.agrees(m(i), m(t.a), m(t.b), m(t.c)), Some(false));
             }
         }
+    }
+
+    #[test]
+    fn a_left_right_symmetric_segment_knows_its_mirror_names() {
+        let model = BodyModel::new(&crate::template::Template::paper14());
+        let mirrors = mirror_images(&model);
+        let name = |i: usize| model.names[i].as_str();
+        // The trunk (LSHO, RSHO, CLAD) is symmetric about the sagittal plane: the shoulders swap, CLAD stays.
+        let trunk = model
+            .segments
+            .iter()
+            .position(|s| s.iter().any(|&i| name(i) == "CLAD"))
+            .expect("trunk segment");
+        let perm = mirrors[trunk].as_ref().expect("the trunk is symmetric");
+        let mut swapped: Vec<(&str, &str)> =
+            perm.iter().map(|&(k, j)| (name(k), name(j))).collect();
+        swapped.sort_unstable();
+        assert_eq!(swapped, [("LSHO", "RSHO"), ("RSHO", "LSHO")]);
     }
 
     #[test]
