@@ -24,7 +24,7 @@
 //! Names never overlap: every move keeps each name on at most one fragment per frame.
 
 use crate::boot::BodyModel;
-use crate::tracking::{NO_FRAGMENT, Observations};
+use crate::tracking::Observations;
 
 /// Options of [`improve`].
 #[derive(Debug, Clone, PartialEq)]
@@ -253,15 +253,7 @@ pub fn improve(
     if n < 2 || nf == 0 {
         return 0;
     }
-    let mut frag_obs: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nf];
-    for f in 0..frames {
-        for k in obs.frame(f) {
-            let g = obs.fragment[k];
-            if g != NO_FRAGMENT && (g as usize) < nf {
-                frag_obs[g as usize].push((f, k));
-            }
-        }
-    }
+    let frag_obs = obs.by_fragment(nf);
     // Sample frames of each fragment, and the weight of each sample (the frames it stands for).
     let samples: Vec<Vec<(usize, usize)>> = frag_obs
         .iter()

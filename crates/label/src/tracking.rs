@@ -42,6 +42,20 @@ impl Observations {
         self.start[f]..self.start[f + 1]
     }
 
+    /// The (frame, observation index) pairs of each of the first `nf` fragments, in frame order.
+    pub fn by_fragment(&self, nf: usize) -> Vec<Vec<(usize, usize)>> {
+        let mut out: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nf];
+        for f in 0..self.frames {
+            for k in self.frame(f) {
+                let g = self.fragment[k];
+                if g != NO_FRAGMENT && (g as usize) < nf {
+                    out[g as usize].push((f, k));
+                }
+            }
+        }
+        out
+    }
+
     /// Number of fragments (one more than the largest id).
     pub fn fragments(&self) -> usize {
         self.fragment
@@ -625,15 +639,7 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
     let n = model.len();
     let nf = names.len();
     let frames = obs.frames;
-    let mut frag_obs: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nf];
-    for f in 0..frames {
-        for k in obs.frame(f) {
-            let g = obs.fragment[k];
-            if g != NO_FRAGMENT && (g as usize) < nf {
-                frag_obs[g as usize].push((f, k));
-            }
-        }
-    }
+    let frag_obs = obs.by_fragment(nf);
     // Which fragment holds each marker in each frame.
     let mut holder = vec![NO_FRAGMENT; frames * n];
     for (g, list) in frag_obs.iter().enumerate() {
@@ -945,15 +951,7 @@ pub fn name_leftovers(
     if n == 0 || nf == 0 {
         return 0;
     }
-    let mut frag_obs: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nf];
-    for f in 0..frames {
-        for k in obs.frame(f) {
-            let g = obs.fragment[k];
-            if g != NO_FRAGMENT && (g as usize) < nf {
-                frag_obs[g as usize].push((f, k));
-            }
-        }
-    }
+    let frag_obs = obs.by_fragment(nf);
     // The observation holding each marker in each frame.
     let mut holder = vec![usize::MAX; frames * n];
     for (g, list) in frag_obs.iter().enumerate() {
