@@ -1,4 +1,5 @@
-//! Whole-trial consistency: fragment names improved by local search on the template's pair distances.
+//! Whole-trial consistency: fragment names improved by local search on the template's pair distances and
+//! orientations.
 //!
 //! Tracking decides frame by frame, and the passes after it ([`crate::tracking::refine_fragments`],
 //! [`crate::tracking::name_leftovers`]) each repair one kind of mistake. What remains are knots: a wrong name that
@@ -12,14 +13,15 @@
 //!   template from a standing trial knows one pose only ([`BodyModel::dynamic`]): it is judged on its rigid group
 //!   pairs ([`BodyModel::pairs`]) instead, with their tolerance. Pair distances cannot tell a marker set from its
 //!   mirror image (LASI and RASI swapped about a sacrum marker); orientation checks can: each marker's triangles
-//!   with two rigid neighbours, and a far marker off their plane whose side does not change ([`Tetrahedron`]),
-//!   add +w when the signed volume has the reference's sign and −2w when it is flipped. A right
-//!   name gains from most of its pairs, a ghost's or a wrong one's loses, so naming, renaming and un-naming all
-//!   answer to one sum.
+//!   with two rigid neighbours, and a far marker off their plane whose side does not change, add +w when the
+//!   signed volume has the reference's sign and −2w when it is flipped. A right name gains from most of its
+//!   checks, a ghost's or a wrong one's loses, so naming, renaming and un-naming all answer to one sum.
 //! - **Moves**, fragment by fragment, longest first: give fragment g another name b (whoever holds b during g's
 //!   life gives it up, and, when that is one fragment, may take g's old name in exchange, or another name of its
-//!   own whose holder then gives it up: a cycle of three), or take g's name away. The best move that raises the score by more than [`ConsistencyOptions::min_gain`] is made. Sweeps repeat
-//!   until nothing moves.
+//!   own whose holder then gives it up: a cycle of three); take g's name away; or, when g's segment is its own
+//!   mirror image (a left/right-symmetric cluster), swap every name of the segment for its mirror name on all the
+//!   fragments holding them over the stretch they span. The best move that raises the score by more than
+//!   [`ConsistencyOptions::min_gain`] is made. Sweeps repeat until nothing moves.
 //!
 //! Names never overlap: every move keeps each name on at most one fragment per frame.
 
@@ -37,7 +39,8 @@ pub struct ConsistencyOptions {
     pub sweeps: usize,
     /// Names tried in full per fragment (the most promising by a quick score).
     pub candidates: usize,
-    /// Weight of one orientation check, against a pair check's 1 at most (0 turns them off); see [`tetrahedra`].
+    /// Weight of one orientation check (the signed volume of a marker, two rigid neighbours and a far marker),
+    /// against a pair check's 1 at most; 0 turns them off.
     pub chirality: f64,
 }
 
