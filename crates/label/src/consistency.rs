@@ -488,29 +488,24 @@ pub fn improve(
             {
                 let (mut lo, mut hi) = span[g];
                 let mut set: Vec<usize> = vec![g];
-                let (mut done_lo, mut done_hi) = (lo, lo);
-                let mut first = true;
-                loop {
-                    let mut grew = false;
+                // Frames already searched for holders; the stretch grows to cover every holder found.
+                let mut scanned: Option<(usize, usize)> = None;
+                while scanned != Some((lo, hi)) {
                     for f in lo..=hi {
-                        if !first && f >= done_lo && f <= done_hi {
+                        if scanned.is_some_and(|(a, b)| (a..=b).contains(&f)) {
                             continue;
                         }
                         for &(k, _) in perm {
                             let h = holder[f * n + k];
                             if h != NONE && !set.contains(&frag(h)) {
                                 set.push(frag(h));
-                                grew = true;
                             }
                         }
                     }
-                    (done_lo, done_hi, first) = (lo, hi, false);
+                    scanned = Some((lo, hi));
                     for &c in &set {
                         lo = lo.min(span[c].0);
                         hi = hi.max(span[c].1);
-                    }
-                    if !grew && (lo, hi) == (done_lo, done_hi) {
-                        break;
                     }
                 }
                 let change: Move = set
