@@ -6,9 +6,10 @@
 //! it conservatively, so that a wrong link (two markers crossing) is rare and a missed one only cuts a fragment:
 //! each open fragment predicts its next point at constant velocity, and a fragment and a point of the next frame
 //! are linked when each is the other's nearest, the nearest is under [`LinkOptions::ratio`] times the distance to
-//! the second nearest on both sides, and the step is under [`LinkOptions::max_step_mm`]. Unlinked points start
-//! fragments of their own. The labeller then treats the result as tracklets input; fragments that a swap still
-//! joins are split at the jump like any others.
+//! the second nearest on both sides, and the point is within [`LinkOptions::max_step_mm`] of the prediction.
+//! Unlinked points start fragments of their own. The labeller then treats the result as tracklets input, whose
+//! whole-fragment checks ([`crate::tracking::refine_fragments`], [`crate::consistency`]) catch what a wrong link
+//! still joins.
 
 use nalgebra::{Point3, Vector3};
 
