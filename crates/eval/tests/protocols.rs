@@ -158,3 +158,24 @@ fn the_paper_method_is_scored_on_the_same_input() {
         e.scores.accuracy
     );
 }
+
+#[test]
+fn points_the_truth_leaves_anonymous_are_not_scored() {
+    let (mut t, template) = figure();
+    let names: Vec<String> = template.marker_names().map(String::from).collect();
+    // The lab left one trajectory unnamed: what it is, the truth does not say.
+    t.labels[3] = "*7".into();
+    let c = corrupt(&t, &names, &CorruptOptions::default());
+    let anonymous: usize = t.trajectory(3).flatten().count();
+    assert_eq!(c.unknown.iter().filter(|&&u| u).count(), anonymous);
+    // A labelling that names those points (here all as marker 0) is neither right nor wrong on them.
+    let mut p = c.truth.clone();
+    for (k, &u) in c.unknown.iter().enumerate() {
+        if u {
+            p[k] = Some(0);
+        }
+    }
+    let s = score(&c, &p, names.len());
+    assert_eq!(s.unscored, anonymous);
+    assert_eq!((s.accuracy, s.f1), (1.0, 1.0));
+}
