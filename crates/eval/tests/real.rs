@@ -23,16 +23,36 @@ fn run(
     protocol: Protocol,
     rotate: Rotate,
 ) -> swarmlabel_eval::Evaluation {
+    run_with(
+        t,
+        template,
+        CorruptOptions {
+            protocol,
+            rotate,
+            ..Default::default()
+        },
+    )
+}
+
+/// As [`run`], with any corruption (its vertical taken from the template).
+fn run_with(
+    t: &Trial,
+    template: &Template,
+    options: CorruptOptions,
+) -> swarmlabel_eval::Evaluation {
     let options = CorruptOptions {
-        protocol,
-        rotate,
         up: template.up,
-        ..Default::default()
+        ..options
     };
     let e = evaluate(t, template, Method::Auto, &options);
     eprintln!(
-        "{protocol:?} {rotate:?}: accuracy {:.4} F1 {:.4}",
-        e.scores.accuracy, e.scores.f1
+        "{:?} {:?} {:?} seed {}: accuracy {:.4} F1 {:.4}",
+        options.protocol,
+        options.rotate,
+        options.input,
+        options.seed,
+        e.scores.accuracy,
+        e.scores.f1
     );
     e
 }
@@ -43,9 +63,21 @@ fn self_calibrated_whole(
     protocol: Protocol,
     rotate: Rotate,
 ) -> swarmlabel_eval::Evaluation {
+    self_calibrated_whole_with(
+        name,
+        CorruptOptions {
+            protocol,
+            rotate,
+            ..Default::default()
+        },
+    )
+}
+
+/// As [`self_calibrated_whole`], with any corruption.
+fn self_calibrated_whole_with(name: &str, options: CorruptOptions) -> swarmlabel_eval::Evaluation {
     let t = load(name, usize::MAX);
     let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
-    run(&t, &template, protocol, rotate)
+    run_with(&t, &template, options)
 }
 
 #[test]
@@ -154,7 +186,7 @@ fn pig_motion_soma_yaw_wrist_bar_is_not_swapped() {
         Protocol::Soma,
         Rotate::Yaw,
     );
-    // Measured 0.9922.
+    // Measured 0.9996 (0.9922 before the whole-trial consistency search).
     assert!(
         e.scores.accuracy >= 0.99,
         "accuracy {:.4}",
@@ -180,7 +212,7 @@ fn gait_trc_under_soma_is_named_almost_completely() {
         e.scores.ghosts_named,
         e.scores.ghosts
     );
-    // Measured 0.9994: 5 wrong, none unnamed, 11 of 1043 ghosts named.
+    // Measured 0.9994: 5 wrong, none unnamed, 20 of 1043 ghosts named.
     assert!(
         e.scores.accuracy >= 0.995,
         "accuracy {:.4}",
@@ -206,7 +238,7 @@ fn tennis_serve_wrong_names_blocking_right_ones_are_repaired() {
         Protocol::Soma,
         Rotate::Yaw,
     );
-    // Measured 0.9749: 887 wrong, 81 unnamed.
+    // Measured 0.9801 (0.9749 before the orientation checks).
     assert!(
         e.scores.accuracy >= 0.97,
         "accuracy {:.4}",
@@ -220,20 +252,16 @@ fn tennis_serve_wrong_names_blocking_right_ones_are_repaired() {
 /// 90.20% before the linking, as fragments it is named like tracklets input.
 #[test]
 fn pig_motion_points_input_is_named_like_fragments() {
-    let t = load(
+    let e = self_calibrated_whole_with(
         "BTKData--Input__C3DSamples__PiG__PiG_Motion-FlatFoot-Full.c3d",
-        usize::MAX,
+        CorruptOptions {
+            protocol: Protocol::Soma,
+            rotate: Rotate::Yaw,
+            input: swarmlabel_eval::InputForm::Points,
+            ..Default::default()
+        },
     );
-    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
-    let options = CorruptOptions {
-        protocol: Protocol::Soma,
-        rotate: Rotate::Yaw,
-        input: swarmlabel_eval::InputForm::Points,
-        up: template.up,
-        ..Default::default()
-    };
-    let e = evaluate(&t, &template, Method::Auto, &options);
-    // Measured 0.9983.
+    // Measured 0.9999.
     assert!(
         e.scores.accuracy >= 0.99,
         "accuracy {:.4}",
@@ -247,16 +275,15 @@ fn pig_motion_points_input_is_named_like_fragments() {
 /// orientation checks against far markers and the mirror move of the consistency search repair it.
 #[test]
 fn a_mirrored_symmetric_cluster_is_turned_back() {
-    let t = load("pyomeca--tests__data__markers_analogs.c3d", usize::MAX);
-    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
-    let options = CorruptOptions {
-        protocol: Protocol::Soma,
-        rotate: Rotate::Yaw,
-        seed: 3,
-        up: template.up,
-        ..Default::default()
-    };
-    let e = evaluate(&t, &template, Method::Auto, &options);
+    let e = self_calibrated_whole_with(
+        "pyomeca--tests__data__markers_analogs.c3d",
+        CorruptOptions {
+            protocol: Protocol::Soma,
+            rotate: Rotate::Yaw,
+            seed: 3,
+            ..Default::default()
+        },
+    );
     // Measured 1.0000 (0 wrong, 1 unnamed).
     assert!(
         e.scores.accuracy >= 0.995,
