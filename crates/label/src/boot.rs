@@ -15,9 +15,7 @@
 //! 4. **Verification** against the template's rigid pair distances; markers that fail are dropped, and the boot is
 //!    accepted only when enough markers are verified (the *entrance threshold*).
 
-use nalgebra::{
-    Isometry3, Matrix3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3,
-};
+use nalgebra::{Isometry3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::assignment::Assigner;
 use crate::template::Template;
@@ -810,27 +808,14 @@ fn trimmed_icp(
 /// fewer than three pairs or a degenerate (collinear) set.
 pub fn kabsch(src: &[Point3<f64>], dst: &[Point3<f64>]) -> Option<Isometry3<f64>> {
     let n = src.len().min(dst.len());
-    if n < 3 {
+    let fit = crate::registration::fit(n, |k| (src[k], dst[k]))?;
+    // A rotation about the line of (nearly) collinear points is not determined.
+    let s = fit.singular_values;
+    if s[1] < 1e-9 * s[0].max(1e-300) {
         return None;
     }
-    let cs = src[..n].iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n as f64;
-    let cd = dst[..n].iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n as f64;
-    let mut h = Matrix3::zeros();
-    for k in 0..n {
-        h += (src[k].coords - cs) * (dst[k].coords - cd).transpose();
-    }
-    let svd = h.svd(true, true);
-    let (u, v_t) = (svd.u?, svd.v_t?);
-    if svd.singular_values[1] < 1e-9 * svd.singular_values[0].max(1e-300) {
-        return None;
-    }
-    let mut d = Matrix3::identity();
-    if (v_t.transpose() * u.transpose()).determinant() < 0.0 {
-        d[(2, 2)] = -1.0;
-    }
-    let r = v_t.transpose() * d * u.transpose();
-    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
-    let t = cd - rot * cs;
+    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(fit.rotation));
+    let t = fit.to_centroid.coords - rot * fit.from_centroid.coords;
     Some(Isometry3::from_parts(Translation3::from(t), rot))
 }
 

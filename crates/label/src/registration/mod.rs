@@ -8,7 +8,7 @@
 pub mod objective;
 pub mod pso;
 
-use nalgebra::{Matrix3, Point3};
+use nalgebra::{Matrix3, Point3, Vector3};
 
 /// Least-squares rigid transform of corresponding points `(from, to)`: returns `(to_from_rotation,
 /// from_centroid, to_centroid)` with `to ≈ to_centroid + R (from − from_centroid)`, or `None` for fewer than
@@ -16,38 +16,43 @@ use nalgebra::{Matrix3, Point3};
 pub fn rigid_fit(
     pairs: &[(Point3<f64>, Point3<f64>)],
 ) -> Option<(Matrix3<f64>, Point3<f64>, Point3<f64>)> {
-    if pairs.len() < 3 {
+    fit(pairs.len(), |k| pairs[k]).map(|f| (f.rotation, f.from_centroid, f.to_centroid))
+}
+
+/// A least-squares rigid fit: `to ≈ to_centroid + rotation (from − from_centroid)`.
+pub(crate) struct Fit {
+    pub rotation: Matrix3<f64>,
+    pub from_centroid: Point3<f64>,
+    pub to_centroid: Point3<f64>,
+    /// Singular values of the pairs' cross-covariance, largest first.
+    pub singular_values: Vector3<f64>,
+}
+
+/// The one Kabsch fit of the crate ([`rigid_fit`] and [`crate::boot::kabsch`]) of the `n` pairs given by `pair`;
+/// the singular values let a caller refuse (nearly) collinear points.
+pub(crate) fn fit(n: usize, pair: impl Fn(usize) -> (Point3<f64>, Point3<f64>)) -> Option<Fit> {
+    if n < 3 {
         return None;
     }
-    let n = pairs.len() as f64;
-    let from_c = Point3::from(
-        pairs
-            .iter()
-            .map(|(a, _)| a.coords)
-            .sum::<nalgebra::Vector3<f64>>()
-            / n,
-    );
-    let to_c = Point3::from(
-        pairs
-            .iter()
-            .map(|(_, b)| b.coords)
-            .sum::<nalgebra::Vector3<f64>>()
-            / n,
-    );
+    let from_c = Point3::from((0..n).map(|k| pair(k).0.coords).sum::<Vector3<f64>>() / n as f64);
+    let to_c = Point3::from((0..n).map(|k| pair(k).1.coords).sum::<Vector3<f64>>() / n as f64);
     let mut h = Matrix3::zeros();
-    for (a, b) in pairs {
+    for k in 0..n {
+        let (a, b) = pair(k);
         h += (a - from_c) * (b - to_c).transpose();
     }
     let svd = h.svd(true, true);
     let (u, v_t) = (svd.u?, svd.v_t?);
     let v = v_t.transpose();
     let d = (v * u.transpose()).determinant().signum();
-    let correction = Matrix3::from_diagonal(&nalgebra::Vector3::new(
-        1.0,
-        1.0,
-        if d < 0.0 { -1.0 } else { 1.0 },
-    ));
-    Some((v * correction * u.transpose(), from_c, to_c))
+    let correction =
+        Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, if d < 0.0 { -1.0 } else { 1.0 }));
+    Some(Fit {
+        rotation: v * correction * u.transpose(),
+        from_centroid: from_c,
+        to_centroid: to_c,
+        singular_values: svd.singular_values,
+    })
 }
 
 #[cfg(test)]
