@@ -202,6 +202,25 @@ impl BodyModel {
         self.reference.is_empty()
     }
 
+    /// Each marker's template neighbours checked over whole fragments: the markers whose pair has bounds with a
+    /// midpoint under 450 mm, as (marker, midpoint of the bounds, half their width but at least 5 mm).
+    pub fn neighbour_pairs(&self) -> Vec<Vec<(usize, f64, f64)>> {
+        let n = self.len();
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .filter(|&k| k != i)
+                    .filter_map(|k| {
+                        let (lo, hi) = self.bounds[i * n + k];
+                        let mean = 0.5 * (lo + hi);
+                        (lo.is_finite() && mean < 450.0)
+                            .then(|| (k, mean, (0.5 * (hi - lo)).max(5.0)))
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
     /// Whether marker `i` at `pi` is consistent with the assigned positions of its group: returns
     /// (checks made, checks failed).
     pub fn check_marker(

@@ -268,6 +268,7 @@ pub fn improve(
     let sample_weight: Vec<f64> = (0..nf)
         .map(|g| frag_obs[g].len() as f64 / samples[g].len().max(1) as f64)
         .collect();
+    let neighbours = model.neighbour_pairs();
     let near: Vec<Vec<Pair>> = (0..n)
         .map(|i| {
             if !model.dynamic {
@@ -287,18 +288,17 @@ pub fn improve(
                     })
                     .collect();
             }
-            (0..n)
-                .filter(|&k| k != i)
-                .filter_map(|k| {
+            neighbours[i]
+                .iter()
+                .map(|&(k, mean, _)| {
                     let (lo, hi) = model.bounds[i * n + k];
-                    let mean = 0.5 * (lo + hi);
-                    (lo.is_finite() && mean < 450.0).then(|| Pair {
+                    Pair {
                         other: k,
                         lo,
                         hi,
                         slack: 5.0 + 0.1 * mean,
                         weight: 1.0 / (1.0 + (hi - lo) / 50.0),
-                    })
+                    }
                 })
                 .collect()
         })

@@ -650,22 +650,7 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
         }
     }
     // Neighbours with their expected distance and tolerance.
-    let mut near: Vec<Vec<(usize, f64, f64)>> = vec![Vec::new(); n];
-    for (i, list) in near.iter_mut().enumerate() {
-        for k in 0..n {
-            if k == i {
-                continue;
-            }
-            let (lo, hi) = model.bounds[i * n + k];
-            if !lo.is_finite() {
-                continue;
-            }
-            let mean = 0.5 * (lo + hi);
-            if mean < 450.0 {
-                list.push((k, mean, (0.5 * (hi - lo)).max(5.0)));
-            }
-        }
-    }
+    let near = model.neighbour_pairs();
     let point_of = |g: usize, f: usize| -> Option<Point3<f64>> {
         frag_obs[g]
             .binary_search_by_key(&f, |x| x.0)
@@ -1167,19 +1152,7 @@ pub fn cross_check_boots(
         }
     }
     let overlaps = |a: usize, b: usize| span[a].0 <= span[b].1 && span[b].0 <= span[a].1;
-    let mut near: Vec<Vec<(usize, f64, f64)>> = vec![Vec::new(); n];
-    for (i, list) in near.iter_mut().enumerate() {
-        for k in 0..n {
-            let (lo, hi) = model.bounds[i * n + k];
-            if k == i || !lo.is_finite() {
-                continue;
-            }
-            let mean = 0.5 * (lo + hi);
-            if mean < 450.0 {
-                list.push((k, mean, (0.5 * (hi - lo)).max(5.0)));
-            }
-        }
-    }
+    let near = model.neighbour_pairs();
     let sample: Vec<usize> = (0..frames).step_by((frames / 80).max(1)).collect();
     let mut at = vec![None; n];
     // Mean pair-distance error of a labelling over the sample, and its named observations.
