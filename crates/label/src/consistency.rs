@@ -86,6 +86,15 @@ impl Tetrahedron {
     }
 }
 
+/// The midpoint of a pair's bounds and the range (max − min) the calibration saw, `None` when the template has no
+/// statistics for the pair: [`BodyModel::bounds`] are that range widened by 5 mm + 10 % on each side.
+fn calibration_range(model: &BodyModel, a: usize, b: usize) -> Option<(f64, f64)> {
+    let (lo, hi) = model.bounds[a * model.len() + b];
+    let mid = 0.5 * (lo + hi);
+    lo.is_finite()
+        .then_some((mid, (hi - lo) - 2.0 * (5.0 + 0.1 * mid)))
+}
+
 /// Markers rigidly tied to `i`: calibration ranges under 10 mm in a template from motion; the marker's segment
 /// (else its group) in a standing one, where every pair looks rigid.
 fn rigid_neighbours(model: &BodyModel, i: usize) -> Vec<usize> {
@@ -103,11 +112,8 @@ fn rigid_neighbours(model: &BodyModel, i: usize) -> Vec<usize> {
     let mut out: Vec<(f64, usize)> = (0..n)
         .filter(|&k| k != i)
         .filter_map(|k| {
-            let (lo, hi) = model.bounds[i * n + k];
-            let mid = 0.5 * (lo + hi);
-            // The bounds are the calibration's range widened by 5 mm + 10 % on each side.
-            let range = (hi - lo) - 2.0 * (5.0 + 0.1 * mid);
-            (lo.is_finite() && mid < 450.0 && range < 10.0).then_some((mid, k))
+            let (mid, range) = calibration_range(model, i, k)?;
+            (mid < 450.0 && range < 10.0).then_some((mid, k))
         })
         .collect();
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -128,10 +134,7 @@ fn tetrahedra(model: &BodyModel) -> Vec<Vec<Tetrahedron>> {
         if !model.dynamic {
             return true;
         }
-        let (lo, hi) = model.bounds[x * n + c];
-        let mid = 0.5 * (lo + hi);
-        let range = (hi - lo) - 2.0 * (5.0 + 0.1 * mid);
-        lo.is_finite() && range <= 0.25 * mid
+        calibration_range(model, x, c).is_some_and(|(mid, range)| range <= 0.25 * mid)
     };
     (0..n)
         .map(|i| {
