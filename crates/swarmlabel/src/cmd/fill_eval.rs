@@ -119,18 +119,8 @@ fn print_table(out: &mut dyn Write, args: &Args, report: &EvalReport) -> std::io
             fmt(m.long_rmse_mm)
         )?;
     }
-    let chosen: Vec<String> = Method::ALL
-        .iter()
-        .map(|m| {
-            format!(
-                "{m} {}",
-                report
-                    .auto_methods
-                    .iter()
-                    .filter(|c| **c == Some(*m))
-                    .count()
-            )
-        })
+    let chosen: Vec<String> = auto_choices(report)
+        .map(|(m, count)| format!("{m} {count}"))
         .collect();
     writeln!(out, "auto chose: {}", chosen.join(", "))?;
     let (expected, actual) = expected_and_actual(report);
@@ -173,6 +163,17 @@ fn print_gaps(out: &mut dyn Write, report: &EvalReport) -> std::io::Result<()> {
     Ok(())
 }
 
+/// How many gaps `auto` gave each method, in [`Method::ALL`] order.
+fn auto_choices(report: &EvalReport) -> impl Iterator<Item = (Method, usize)> + '_ {
+    Method::ALL.iter().map(|m| {
+        let count = report
+            .auto_methods
+            .iter()
+            .filter(|c| **c == Some(*m))
+            .count();
+        (*m, count)
+    })
+}
 /// Mean over the stretches that have both of auto's expected RMSE and the RMSE actually measured.
 fn expected_and_actual(report: &EvalReport) -> (Option<f64>, Option<f64>) {
     let Some(auto) = report.methods.iter().find(|m| m.method == "auto") else {
@@ -213,20 +214,8 @@ fn summary_json(args: &Args, report: &EvalReport) -> serde_json::Value {
         .iter()
         .map(|m| (m.method.clone(), method_json(m)))
         .collect();
-    let chosen: serde_json::Map<String, serde_json::Value> = Method::ALL
-        .iter()
-        .map(|m| {
-            (
-                m.name().to_string(),
-                json!(
-                    report
-                        .auto_methods
-                        .iter()
-                        .filter(|c| **c == Some(*m))
-                        .count()
-                ),
-            )
-        })
+    let chosen: serde_json::Map<String, serde_json::Value> = auto_choices(report)
+        .map(|(m, count)| (m.name().to_string(), json!(count)))
         .collect();
     let (expected, actual) = expected_and_actual(report);
     json!({
