@@ -829,11 +829,10 @@ pub fn kabsch(src: &[Point3<f64>], dst: &[Point3<f64>]) -> Option<Isometry3<f64>
     let n = src.len().min(dst.len());
     let fit = crate::registration::fit(n, |k| (src[k], dst[k]))?;
     // A rotation about the line of (nearly) collinear points is not determined.
-    let s = fit.singular_values;
-    if s[1] < 1e-9 * s[0].max(1e-300) {
+    if fit.degenerate {
         return None;
     }
-    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(fit.rotation));
+    let rot = fit.rotation;
     let t = fit.to_centroid.coords - rot * fit.from_centroid.coords;
     Some(Isometry3::from_parts(Translation3::from(t), rot))
 }
