@@ -155,7 +155,7 @@ fn horn_rotation(h: &Matrix3<f64>, bound: f64) -> Option<UnitQuaternion<f64>> {
     }
     // A tiny adjugate means a (nearly) repeated eigenvalue: leave it to the SVD.
     let scale = lambda.abs().max(1e-300);
-    if !(best.1.sqrt() > 1e-6 * scale * scale * scale) {
+    if best.1.is_nan() || best.1.sqrt() <= 1e-6 * scale * scale * scale {
         return None;
     }
     let q = best.0;
@@ -182,7 +182,7 @@ fn cofactor4(a: &Matrix4<f64>, r: usize, c: usize) -> f64 {
     let det = m(0, 0) * (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1))
         - m(0, 1) * (m(1, 0) * m(2, 2) - m(1, 2) * m(2, 0))
         + m(0, 2) * (m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0));
-    if (r + c) % 2 == 0 { det } else { -det }
+    if (r + c).is_multiple_of(2) { det } else { -det }
 }
 
 /// Kabsch's rotation through nalgebra's SVD, with the reflection case corrected.
