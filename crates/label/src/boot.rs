@@ -334,6 +334,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
         return None;
     }
     let data_centre = median_point(points)?;
+    let cloud = Cloud::new(points);
     let centred: Vec<Vector3<f64>> = model
         .coarse
         .iter()
@@ -353,7 +354,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
         let mut s = 0.0;
         for q in &centred {
             let x = data_centre + r * q;
-            s += nearest2(points, &x).min(cap2);
+            s += cloud.nearest2(&x).min(cap2);
             if s > limit {
                 break;
             }
@@ -388,7 +389,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
             Translation3::from(data_centre.coords - r * model.centre.coords),
             UnitQuaternion::from_rotation_matrix(&r),
         );
-        let global = trimmed_icp(&model.reference, points, init);
+        let global = trimmed_icp(&model.reference, points, &cloud, init);
         let candidate = refine_and_verify(model, points, global, options, &mut assigner);
         let better = match &best {
             None => true,
@@ -794,6 +795,7 @@ fn segment_icp(
 fn trimmed_icp(
     reference: &[Point3<f64>],
     points: &[Point3<f64>],
+    cloud: &Cloud,
     mut t: Isometry3<f64>,
 ) -> Isometry3<f64> {
     let cuts = [
@@ -806,7 +808,7 @@ fn trimmed_icp(
         dst.clear();
         for q in reference {
             let x = t * q;
-            let (j, d2) = nearest(points, &x);
+            let (j, d2) = cloud.nearest(&x);
             if d2 < cut * cut {
                 src.push(*q);
                 dst.push(points[j]);
@@ -858,22 +860,79 @@ pub fn median_point(points: &[Point3<f64>]) -> Option<Point3<f64>> {
     Some(Point3::from(c))
 }
 
-fn nearest(points: &[Point3<f64>], x: &Point3<f64>) -> (usize, f64) {
-    let mut best = (0, f64::INFINITY);
-    for (j, p) in points.iter().enumerate() {
-        let d = (p - x).norm_squared();
-        if d < best.1 {
-            best = (j, d);
-        }
-    }
-    best
+/// A frame's points coordinate by coordinate, for the boot's coarse search: it asks for the nearest point tens
+/// of thousands of times per boot, and over separate coordinate arrays with independent running minima the
+/// compiler keeps several distances in flight in vector registers (`Point3` by `Point3` with `f64::min`, whose
+/// NaN rule blocks that, it was the largest single cost of a boot).
+struct Cloud {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
 }
 
-fn nearest2(points: &[Point3<f64>], x: &Point3<f64>) -> f64 {
-    points
-        .iter()
-        .map(|p| (p - x).norm_squared())
-        .fold(f64::INFINITY, f64::min)
+/// Lanes of [`Cloud::nearest2`]'s running minima.
+const LANES: usize = 4;
+
+impl Cloud {
+    fn new(points: &[Point3<f64>]) -> Cloud {
+        // Padded to whole lanes with points too far away to ever be the nearest.
+        let len = points.len().div_ceil(LANES) * LANES;
+        let far = |v: Option<f64>| v.unwrap_or(1e150);
+        let coord = |c: usize| (0..len).map(|j| far(points.get(j).map(|p| p[c]))).collect();
+        Cloud {
+            x: coord(0),
+            y: coord(1),
+            z: coord(2),
+        }
+    }
+
+    /// Squared distance from `q` to the nearest point.
+    fn nearest2(&self, q: &Point3<f64>) -> f64 {
+        let mut best = [f64::INFINITY; LANES];
+        for ((xs, ys), zs) in self
+            .x
+            .chunks_exact(LANES)
+            .zip(self.y.chunks_exact(LANES))
+            .zip(self.z.chunks_exact(LANES))
+        {
+            for l in 0..LANES {
+                let (dx, dy, dz) = (xs[l] - q.x, ys[l] - q.y, zs[l] - q.z);
+                let d = dx * dx + dy * dy + dz * dz;
+                best[l] = if d < best[l] { d } else { best[l] };
+            }
+        }
+        best.into_iter()
+            .fold(f64::INFINITY, |a, b| if b < a { b } else { a })
+    }
+
+    /// Index of the nearest point to `q` (the first of equals) and its squared distance.
+    fn nearest(&self, q: &Point3<f64>) -> (usize, f64) {
+        let mut best = [f64::INFINITY; LANES];
+        let mut at = [0usize; LANES];
+        for (c, ((xs, ys), zs)) in self
+            .x
+            .chunks_exact(LANES)
+            .zip(self.y.chunks_exact(LANES))
+            .zip(self.z.chunks_exact(LANES))
+            .enumerate()
+        {
+            for l in 0..LANES {
+                let (dx, dy, dz) = (xs[l] - q.x, ys[l] - q.y, zs[l] - q.z);
+                let d = dx * dx + dy * dy + dz * dz;
+                if d < best[l] {
+                    best[l] = d;
+                    at[l] = c * LANES + l;
+                }
+            }
+        }
+        let mut out = (0, f64::INFINITY);
+        for l in 0..LANES {
+            if best[l] < out.1 || (best[l] == out.1 && at[l] < out.0) {
+                out = (at[l], best[l]);
+            }
+        }
+        out
+    }
 }
 
 /// Rotations that send `up` to each of [`UP_DIRECTIONS`] Fibonacci-lattice directions, times [`YAW_STEPS`]

@@ -126,7 +126,8 @@ fn horn_rotation(h: &Matrix3<f64>, bound: f64) -> Option<UnitQuaternion<f64>> {
     // det(K − λI) = λ⁴ + c2 λ² + c1 λ + c0 (K is traceless).
     let c2 = -2.0 * h.norm_squared();
     let c1 = -8.0 * h.determinant();
-    let c0 = k.determinant();
+    // By cofactors along the first row: nalgebra's general determinant of a 4×4 runs an LU decomposition.
+    let c0: f64 = (0..4).map(|c| k[(0, c)] * cofactor4(&k, 0, c)).sum();
     // From above the largest root the quartic is increasing and convex (its inflection points lie within
     // ±‖H‖/√3, below the root), so Newton's steps fall monotonically onto it.
     let mut lambda = bound;
