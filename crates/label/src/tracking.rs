@@ -628,6 +628,9 @@ pub fn vote(
     out
 }
 
+/// Template neighbours of a marker tried as swap partners by [`refine_fragments`].
+const SWAP_PARTNERS: usize = 10;
+
 /// Checks whole fragments against the template's pair distances after the vote, and repairs what tracking got
 /// wrong for good: two overlapping fragments whose names fit much better swapped are swapped, and a fragment left
 /// without a name takes the one free name whose pair distances it clearly fits best.
@@ -652,10 +655,17 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
     // Neighbours with their expected distance and tolerance.
     let near = model.neighbour_pairs();
     let point_of = |g: usize, f: usize| -> Option<Point3<f64>> {
-        frag_obs[g]
-            .binary_search_by_key(&f, |x| x.0)
+        let list = &frag_obs[g];
+        // A fragment cut from a trajectory has one point in each frame of its span: the point is at its offset.
+        let first = list.first()?.0;
+        if let Some(&(at, k)) = f.checked_sub(first).and_then(|d| list.get(d))
+            && at == f
+        {
+            return Some(obs.points[k]);
+        }
+        list.binary_search_by_key(&f, |x| x.0)
             .ok()
-            .map(|x| obs.points[frag_obs[g][x].1])
+            .map(|x| obs.points[list[x].1])
     };
     let cost =
         |holder: &[u32], g: usize, i: usize, skip: &[usize], sample: &[usize]| -> (f64, usize) {
@@ -687,6 +697,21 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
         let step = (frames_in.len() / 30).max(1);
         frames_in.into_iter().step_by(step).collect()
     };
+    // Swap partners: the nearest template neighbours (tracking confuses markers that are close; a large marker
+    // set has dozens of neighbours within reach, and trying them all made this pass the labeller's slowest).
+    let closest: Vec<Vec<usize>> = near
+        .iter()
+        .map(|list| {
+            let mut by_distance: Vec<(f64, usize)> =
+                list.iter().map(|&(k, mean, _)| (mean, k)).collect();
+            by_distance.sort_by(|a, b| a.0.total_cmp(&b.0));
+            by_distance
+                .into_iter()
+                .take(SWAP_PARTNERS)
+                .map(|x| x.1)
+                .collect()
+        })
+        .collect();
     let mut changed = 0;
     // Swaps between overlapping fragments named as template neighbours.
     for a in 0..nf {
@@ -702,7 +727,7 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
         if cnt < 5 || c / (cnt as f64) < 1.0 {
             continue;
         }
-        for &(j, _, _) in &near[i] {
+        for &j in &closest[i] {
             // The fragment holding j in the middle of a's sample.
             let Some(&mid) = sample.get(sample.len() / 2) else {
                 continue;
@@ -721,16 +746,23 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
             }
             let overlap = sample_of(&frag_obs[a], o0, o1);
             let skip = [i, j];
+            // The swapped costs only when the present ones leave room for a gain.
             let (c_ai, n_ai) = cost(&holder, a, i, &skip, &overlap);
             let (c_bj, n_bj) = cost(&holder, b, j, &skip, &overlap);
-            let (c_aj, n_aj) = cost(&holder, a, j, &skip, &overlap);
-            let (c_bi, n_bi) = cost(&holder, b, i, &skip, &overlap);
-            if n_ai.min(n_bj).min(n_aj).min(n_bi) < 5 {
+            if n_ai.min(n_bj) < 5 {
                 continue;
             }
             let now = c_ai / n_ai as f64 + c_bj / n_bj as f64;
+            if now < 1.0 {
+                continue;
+            }
+            let (c_aj, n_aj) = cost(&holder, a, j, &skip, &overlap);
+            let (c_bi, n_bi) = cost(&holder, b, i, &skip, &overlap);
+            if n_aj.min(n_bi) < 5 {
+                continue;
+            }
             let swapped = c_aj / n_aj as f64 + c_bi / n_bi as f64;
-            if swapped >= 0.5 * now || now < 1.0 {
+            if swapped >= 0.5 * now {
                 continue;
             }
             // The swap must not give a name twice anywhere.
