@@ -560,7 +560,31 @@ pub fn improve(
                                 change.push((frag(o), None));
                             }
                         }
-                        consider(&mut holder, names, change);
+                        // One fragment displaced at the end of the chain may take a name free over its whole
+                        // life (the third name of the cycle, which no one holds while the first is unnamed).
+                        let last = match change.as_slice() {
+                            [_, _, (o, None)] => Some(*o),
+                            _ => None,
+                        };
+                        consider(&mut holder, names, change.clone());
+                        if let Some(o) = last {
+                            let freed = |d: usize| {
+                                frag_obs[o].iter().all(|&(f, _)| {
+                                    let x = holder[f * n + d];
+                                    x == NONE || frag(x) == g || frag(x) == h
+                                })
+                            };
+                            let best_free = (0..n)
+                                .filter(|&d| d != b && d != c && Some(d as u32) != names[o])
+                                .filter(|&d| freed(d))
+                                .map(|d| (quick(&holder, o, d).0, d))
+                                .filter(|x| x.0 > 0.0)
+                                .max_by(|x, y| x.0.total_cmp(&y.0));
+                            if let Some((_, d)) = best_free {
+                                change[2].1 = Some(d as u32);
+                                consider(&mut holder, names, change);
+                            }
+                        }
                     }
                 }
             }
