@@ -7,11 +7,12 @@
 //! the real upper-arm fragment stays unnamed). This pass scores a whole labelling and climbs:
 //!
 //! - **Score.** For each named fragment, in a sample of its frames, and each template neighbour of its name
-//!   (pairs whose template mean is under 450 mm and whose calibration gives bounds) held in that frame: +w when
-//!   the distance is within the pair's bounds, −w·(1 + excess / slack) (at most −3w) when it is not. A pair's
-//!   weight w falls with the width of its bounds (a rigid pair says much, a pair across a joint little). A
-//!   template from a standing trial knows one pose only ([`BodyModel::dynamic`]): it is judged on its rigid group
-//!   pairs ([`BodyModel::pairs`]) instead, with their tolerance. Pair distances cannot tell a marker set from its
+//!   (pairs whose template mean is under 450 mm and whose calibration gives bounds) held in that frame:
+//!   w·(1 − t²) when the distance is within the pair's bounds, t being its offset from their middle in
+//!   half-widths, −w·(1 + excess / slack) (at most −3w) when it is not. A pair's weight w falls with the width of
+//!   its bounds (a rigid pair says much, a pair across a joint little). A template from a standing trial knows
+//!   one pose only ([`BodyModel::dynamic`]): it is judged on its rigid group pairs ([`BodyModel::pairs`])
+//!   instead, with their tolerance, and every distance within it scores the full w. Pair distances cannot tell a marker set from its
 //!   mirror image (LASI and RASI swapped about a sacrum marker); orientation checks can: each marker's triangles
 //!   with two rigid neighbours, and a far marker off their plane whose side does not change, add +w when the
 //!   signed volume has the reference's sign and −2w when it is flipped. A right name gains from most of its
@@ -347,10 +348,17 @@ pub fn improve(
         }
         (s, top)
     };
+    // In a template from motion a pair's bounds are the range its distance took, so a distance near their middle
+    // says more than one at their edge: inside, a check scores from its full weight at the middle down to nothing
+    // at the edge. Without this, markers a few centimetres apart (fingertips, a forefoot's three) fit each
+    // other's names as well as their own. A standing template's bounds are one pose plus a tolerance: there every
+    // distance inside them counts in full.
+    let grade = if model.dynamic { 1.0 } else { 0.0 };
     let pair_score = |p: &Pair, d: f64| -> f64 {
         let excess = (p.lo - d).max(d - p.hi);
         if excess <= 0.0 {
-            p.weight
+            let t = (d - 0.5 * (p.lo + p.hi)) / (0.5 * (p.hi - p.lo)).max(1e-9);
+            p.weight * (1.0 - grade * t * t)
         } else {
             -p.weight * (1.0 + excess / p.slack).min(3.0)
         }
