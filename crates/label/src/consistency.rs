@@ -547,6 +547,66 @@ pub fn improve(
                 let mut change: Move = vec![(g, Some(b as u32))];
                 change.extend(holders.iter().map(|&h| (h, None)));
                 consider(&mut holder, names, change.clone());
+                // With several holders (g outlives each fragment of the marker it should be), they may all move
+                // on to one name c together, the best of the longest holder's, and whoever holds c during their
+                // lives to g's old name, or to a name free over all of theirs, or to none: a cycle of three
+                // names that tracking kept up across fragments.
+                if holders.len() >= 2 {
+                    let longest = *holders
+                        .iter()
+                        .max_by_key(|&&h| frag_obs[h].len())
+                        .unwrap_or(&holders[0]);
+                    let mut own: Vec<(f64, usize)> = (0..n)
+                        .filter(|&c| c != b && Some(c as u32) != a)
+                        .map(|c| (quick(&holder, longest, c).0, c))
+                        .filter(|x| x.0 > 0.0)
+                        .collect();
+                    own.sort_by(|x, y| y.0.total_cmp(&x.0));
+                    for &(_, c) in own.iter().take(2) {
+                        let mut change: Move = vec![(g, Some(b as u32))];
+                        change.extend(holders.iter().map(|&h| (h, Some(c as u32))));
+                        let mut displaced: Vec<usize> = Vec::new();
+                        for &h in &holders {
+                            for &(f, _) in &frag_obs[h] {
+                                let o = holder[f * n + c];
+                                if o != NONE
+                                    && frag(o) != g
+                                    && !holders.contains(&frag(o))
+                                    && !displaced.contains(&frag(o))
+                                {
+                                    displaced.push(frag(o));
+                                }
+                            }
+                        }
+                        let free_for_all = |d: usize| {
+                            displaced.iter().all(|&o| {
+                                frag_obs[o].iter().all(|&(f, _)| {
+                                    let x = holder[f * n + d];
+                                    x == NONE || frag(x) == g
+                                })
+                            })
+                        };
+                        let then: Option<u32> =
+                            match displaced.iter().max_by_key(|&&o| frag_obs[o].len()) {
+                                None => None,
+                                Some(&o) => a
+                                    .map(|x| x as usize)
+                                    .into_iter()
+                                    .chain(
+                                        (0..n)
+                                            .filter(|&d| d != b && d != c)
+                                            .map(|d| (quick(&holder, o, d).0, d))
+                                            .filter(|x| x.0 > 0.0)
+                                            .max_by(|x, y| x.0.total_cmp(&y.0))
+                                            .map(|x| x.1),
+                                    )
+                                    .find(|&d| d != b && d != c && free_for_all(d))
+                                    .map(|d| d as u32),
+                            };
+                        change.extend(displaced.iter().map(|&o| (o, then)));
+                        consider(&mut holder, names, change);
+                    }
+                }
                 // The chain: the one holder takes another name c, g's old one or one of its own best, and
                 // whoever holds c during the holder's life gives it up (a cycle of three names shifted along a
                 // foot needs this; g's old name makes it a plain exchange).
