@@ -74,6 +74,9 @@ pub struct AutoOptions {
     pub link: Option<crate::linking::LinkOptions>,
     /// The whole-trial local search on fragment names ([`crate::consistency`]); `None` turns it off.
     pub consistency: Option<crate::consistency::ConsistencyOptions>,
+    /// Dropping the template's rigid pairs that the voted names show to be loose in this trial, for the passes
+    /// after the vote ([`crate::loose_pairs`]); `None` keeps them all.
+    pub loose_pairs: Option<crate::loose_pairs::LoosePairOptions>,
 }
 
 impl Default for AutoOptions {
@@ -89,6 +92,7 @@ impl Default for AutoOptions {
             cross_margin: 0.03,
             link: Some(crate::linking::LinkOptions::default()),
             consistency: Some(crate::consistency::ConsistencyOptions::default()),
+            loose_pairs: Some(crate::loose_pairs::LoosePairOptions::default()),
         }
     }
 }
@@ -230,6 +234,12 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
             &prior,
             options.prior_weight,
         );
+        // The template's rigid pairs, as this trial shows them.
+        let refined = options
+            .loose_pairs
+            .as_ref()
+            .and_then(|o| crate::loose_pairs::drop_loose_pairs(model, &obs, &frag_names, o));
+        let model = refined.as_ref().map_or(model, |r| &r.0);
         crate::tracking::cross_check_boots(
             model,
             &obs,

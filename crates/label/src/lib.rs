@@ -10,7 +10,8 @@
 //! The robust labeller:
 //! - [`boot`]: labelling a frame with nothing known; [`assignment`]: optimal matching with a "no label" option;
 //!   [`tracking`]: frame-to-frame tracking, fragment votes and swap splits; [`consistency`]: whole-trial
-//!   local search on the fragment names; [`report`]: the quality report;
+//!   local search on the fragment names; [`loose_pairs`]: rigid pairs refined from the trial itself;
+//!   [`report`]: the quality report;
 //!   [`auto`]: the whole robust pipeline.
 #![deny(clippy::unwrap_used)]
 
@@ -22,6 +23,7 @@ pub mod calibration;
 pub mod consistency;
 pub mod experiment;
 pub mod linking;
+pub mod loose_pairs;
 pub mod paper;
 pub mod registration;
 pub mod report;

@@ -1,0 +1,223 @@
+//! Rigid pairs refined from the trial being labelled.
+//!
+//! A template's rigid pairs are a guess where the template could not see motion: a standing trial shows one pose,
+//! in which every pair looks rigid, so a marker's group is topped up with its nearest neighbours, and the wrist
+//! that hangs beside the hip joins the pelvis. Once tracking and the votes have named most of the trial, each pair's
+//! distance over the frames where both its markers are named tells whether it really is rigid. A pair whose
+//! distance swings far beyond its tolerance through the middle of its range (the 10th to the 90th percentile, so
+//! a few wrong names do not decide) is not, and is dropped from the checks of the passes that follow.
+
+use crate::boot::BodyModel;
+use crate::tracking::{NO_FRAGMENT, Observations};
+
+/// Options of [`drop_loose_pairs`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoosePairOptions {
+    /// Frames with both markers named that a pair needs before it is judged.
+    pub min_frames: usize,
+    /// A pair is loose when its 10th–90th percentile range is over this many times its tolerance.
+    pub spread: f64,
+}
+
+impl Default for LoosePairOptions {
+    fn default() -> Self {
+        LoosePairOptions {
+            min_frames: 20,
+            spread: 2.0,
+        }
+    }
+}
+
+/// The model without the rigid pairs that the named fragments show to be loose (see the module docs), and how
+/// many were dropped; `None` when none is.
+pub fn drop_loose_pairs(
+    model: &BodyModel,
+    obs: &Observations,
+    names: &[Option<u32>],
+    opts: &LoosePairOptions,
+) -> Option<(BodyModel, usize)> {
+    let n = model.len();
+    if model.pairs.is_empty() || n == 0 {
+        return None;
+    }
+    // Up to about 400 frames spread over the trial are enough for percentiles.
+    let step = (obs.frames / 400).max(1);
+    let mut seen: Vec<Vec<Option<nalgebra::Point3<f64>>>> = Vec::new();
+    for f in (0..obs.frames).step_by(step) {
+        let mut at = vec![None; n];
+        for k in obs.frame(f) {
+            let g = obs.fragment[k];
+            if g != NO_FRAGMENT
+                && let Some(Some(i)) = names.get(g as usize)
+            {
+                at[*i as usize] = Some(obs.points[k]);
+            }
+        }
+        seen.push(at);
+    }
+    // Whether markers a and b stay rigid (their 10th–90th percentile range within `spread` tolerances), or
+    // `None` with too few frames naming both.
+    let rigid = |a: usize, b: usize, tol: Option<f64>| -> Option<bool> {
+        let mut d: Vec<f64> = seen
+            .iter()
+            .filter_map(|at| Some((at[a]? - at[b]?).norm()))
+            .collect();
+        if d.len() < opts.min_frames.max(2) {
+            return None;
+        }
+        d.sort_by(f64::total_cmp);
+        let (lo, mid, hi) = (d[d.len() / 10], d[d.len() / 2], d[d.len() * 9 / 10]);
+        let tol = tol.unwrap_or(8.0 + 0.06 * mid);
+        Some(hi - lo <= opts.spread * tol)
+    };
+    // A pair one of whose markers is never named is judged by the other's ties to the first one's group: a wrist
+    // that swings against the sacrum and the hip bones swings against the unnamed hip bone too.
+    let by_group = |a: usize, b: usize| -> Option<bool> {
+        let (mut loose, mut tight) = (0, 0);
+        for &c in &model.groups[a] {
+            if c == b {
+                continue;
+            }
+            match rigid(c, b, None) {
+                Some(true) => tight += 1,
+                Some(false) => loose += 1,
+                None => {}
+            }
+        }
+        (loose + tight >= 2).then_some(tight >= loose)
+    };
+    let keep: Vec<bool> = model
+        .pairs
+        .iter()
+        .map(|p| {
+            rigid(p.a, p.b, Some(p.tol_mm))
+                .or_else(|| match (by_group(p.a, p.b), by_group(p.b, p.a)) {
+                    (Some(false), _) | (_, Some(false)) => Some(false),
+                    _ => None,
+                })
+                .unwrap_or(true)
+        })
+        .collect();
+    let dropped = keep.iter().filter(|&&k| !k).count();
+    if dropped == 0 {
+        return None;
+    }
+    let mut refined = model.clone();
+    refined.pairs = model
+        .pairs
+        .iter()
+        .zip(&keep)
+        .filter(|(_, k)| **k)
+        .map(|(p, _)| p.clone())
+        .collect();
+    refined.pairs_of = vec![Vec::new(); n];
+    for (e, p) in refined.pairs.iter().enumerate() {
+        refined.pairs_of[p.a].push(e);
+        refined.pairs_of[p.b].push(e);
+    }
+    Some((refined, dropped))
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::boot::RigidPair;
+    use nalgebra::Point3;
+
+    #[test]
+    fn a_pair_that_swings_is_dropped_and_a_rigid_one_kept() {
+        // Three markers: 0 and 1 stay 100 mm apart, 2 swings from 80 to 300 mm away from 0.
+        let mut template = crate::template::Template::paper14();
+        template.distances.clear();
+        let mut model = BodyModel::new(&template);
+        model.pairs = vec![
+            RigidPair {
+                a: 0,
+                b: 1,
+                mean_mm: 100.0,
+                tol_mm: 14.0,
+            },
+            RigidPair {
+                a: 0,
+                b: 2,
+                mean_mm: 100.0,
+                tol_mm: 14.0,
+            },
+        ];
+        let mut obs = Observations {
+            frames: 50,
+            start: vec![0],
+            ..Default::default()
+        };
+        for f in 0..50 {
+            let swing = 80.0 + 220.0 * (f as f64 / 49.0);
+            for (g, p) in [
+                Point3::new(0.0, 0.0, 1000.0),
+                Point3::new(100.0, 0.0, 1000.0),
+                Point3::new(0.0, swing, 1000.0),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                obs.points.push(p);
+                obs.fragment.push(g as u32);
+            }
+            obs.start.push(obs.points.len());
+        }
+        let names = [Some(0), Some(1), Some(2)];
+        let (refined, dropped) =
+            drop_loose_pairs(&model, &obs, &names, &LoosePairOptions::default()).unwrap();
+        assert_eq!(dropped, 1);
+        assert_eq!(refined.pairs.len(), 1);
+        assert_eq!((refined.pairs[0].a, refined.pairs[0].b), (0, 1));
+        assert_eq!(refined.pairs_of[0], vec![0]);
+        assert!(refined.pairs_of[2].is_empty());
+        // With marker 2 unnamed, nothing is known against the pair: it stays.
+        let names = [Some(0), Some(1), None];
+        assert!(drop_loose_pairs(&model, &obs, &names, &LoosePairOptions::default()).is_none());
+    }
+
+    #[test]
+    fn a_never_named_marker_loses_the_pair_its_group_shows_to_be_loose() {
+        // Markers 0 and 1 are hip bones, 3 a third one never named, 2 a wrist swinging past them all.
+        let mut template = crate::template::Template::paper14();
+        template.distances.clear();
+        let mut model = BodyModel::new(&template);
+        let pair = |a, b| RigidPair {
+            a,
+            b,
+            mean_mm: 150.0,
+            tol_mm: 17.0,
+        };
+        model.pairs = vec![pair(0, 1), pair(3, 2), pair(3, 0)];
+        model.groups[3] = vec![0, 1, 2];
+        let mut obs = Observations {
+            frames: 60,
+            start: vec![0],
+            ..Default::default()
+        };
+        for f in 0..60 {
+            let swing = 300.0 * (f as f64 * 0.2).sin();
+            for (g, p) in [
+                Point3::new(0.0, 0.0, 1000.0),
+                Point3::new(150.0, 0.0, 1000.0),
+                Point3::new(75.0, swing, 850.0),
+                Point3::new(75.0, 130.0, 1000.0),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                obs.points.push(p);
+                obs.fragment.push(g as u32);
+            }
+            obs.start.push(obs.points.len());
+        }
+        let names = [Some(0), Some(1), Some(2), None];
+        let (refined, dropped) =
+            drop_loose_pairs(&model, &obs, &names, &LoosePairOptions::default()).unwrap();
+        assert_eq!(dropped, 1);
+        let kept: Vec<(usize, usize)> = refined.pairs.iter().map(|p| (p.a, p.b)).collect();
+        assert_eq!(kept, vec![(0, 1), (3, 0)]);
+    }
+}
