@@ -863,15 +863,22 @@ pub fn median_point(points: &[Point3<f64>]) -> Option<Point3<f64>> {
 /// A frame's points coordinate by coordinate, for the boot's coarse search: it asks for the nearest point tens
 /// of thousands of times per boot, and over separate coordinate arrays with independent running minima the
 /// compiler keeps several distances in flight in vector registers (`Point3` by `Point3` with `f64::min`, whose
-/// NaN rule blocks that, it was the largest single cost of a boot).
+/// NaN rule blocks that, it was the largest single cost of a boot). The coarse search ranks rotations on
+/// distances capped at 120 mm, for which single precision (coordinates to a micrometre at 10 m) is plenty and
+/// fits twice as many lanes; the ICP's nearest point stays in double precision.
 struct Cloud {
     x: Vec<f64>,
     y: Vec<f64>,
     z: Vec<f64>,
+    x32: Vec<f32>,
+    y32: Vec<f32>,
+    z32: Vec<f32>,
 }
 
-/// Lanes of [`Cloud::nearest2`]'s running minima.
+/// Lanes of [`Cloud::nearest`]'s running minima.
 const LANES: usize = 4;
+/// Lanes of [`Cloud::nearest2`]'s single-precision running minima.
+const LANES32: usize = 8;
 
 impl Cloud {
     fn new(points: &[Point3<f64>]) -> Cloud {
@@ -879,30 +886,42 @@ impl Cloud {
         let len = points.len().div_ceil(LANES) * LANES;
         let far = |v: Option<f64>| v.unwrap_or(1e150);
         let coord = |c: usize| (0..len).map(|j| far(points.get(j).map(|p| p[c]))).collect();
+        let len32 = points.len().div_ceil(LANES32) * LANES32;
+        let coord32 = |c: usize| {
+            (0..len32)
+                .map(|j| points.get(j).map_or(1e18, |p| p[c] as f32))
+                .collect()
+        };
         Cloud {
             x: coord(0),
             y: coord(1),
             z: coord(2),
+            x32: coord32(0),
+            y32: coord32(1),
+            z32: coord32(2),
         }
     }
 
-    /// Squared distance from `q` to the nearest point.
+    /// Squared distance from `q` to the nearest point, in single precision.
     fn nearest2(&self, q: &Point3<f64>) -> f64 {
-        let mut best = [f64::INFINITY; LANES];
+        let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
+        let mut best = [f32::INFINITY; LANES32];
         for ((xs, ys), zs) in self
-            .x
-            .chunks_exact(LANES)
-            .zip(self.y.chunks_exact(LANES))
-            .zip(self.z.chunks_exact(LANES))
+            .x32
+            .chunks_exact(LANES32)
+            .zip(self.y32.chunks_exact(LANES32))
+            .zip(self.z32.chunks_exact(LANES32))
         {
-            for l in 0..LANES {
-                let (dx, dy, dz) = (xs[l] - q.x, ys[l] - q.y, zs[l] - q.z);
+            for l in 0..LANES32 {
+                let (dx, dy, dz) = (xs[l] - qx, ys[l] - qy, zs[l] - qz);
                 let d = dx * dx + dy * dy + dz * dz;
                 best[l] = if d < best[l] { d } else { best[l] };
             }
         }
-        best.into_iter()
-            .fold(f64::INFINITY, |a, b| if b < a { b } else { a })
+        f64::from(
+            best.into_iter()
+                .fold(f32::INFINITY, |a, b| if b < a { b } else { a }),
+        )
     }
 
     /// Index of the nearest point to `q` (the first of equals) and its squared distance.
