@@ -38,3 +38,8 @@ echo "## Static-calibrated: template from HC002D's static trial, labelling their
 run calibrate "$t/biomechzoo-mcgill--HC002D__Static__HC002D02.c3d" -o "$tmp/hc002d.toml" >/dev/null
 run eval "$t/biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d" "$t/biomechzoo-mcgill--HC002D__Turn__HC002D25.c3d" \
   --template "$tmp/hc002d.toml" --protocol clean,soma --rotate none,yaw,so3 --method auto,paper --seed "$seeds" --wide
+echo
+echo "## Template from another dynamic trial: HC002D's straight walk labelling their turn, seeds $seeds (cells: mean over seeds)"
+run calibrate "$t/biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d" -o "$tmp/hc002d06.toml" >/dev/null
+run eval "$t/biomechzoo-mcgill--HC002D__Turn__HC002D25.c3d" --template "$tmp/hc002d06.toml" \
+  --protocol clean,soma --rotate none,yaw,so3 --method auto,paper --seed "$seeds" --wide

@@ -1,10 +1,12 @@
 //! Speed of the robust labeller, one core.
 //!
 //! `cargo bench -p swarmlabel-bench --bench tracking`. Throughput is items/s = frames/s.
-//! - `label_soma_40`: walking5 (40 markers, 1103 frames at 250 Hz, self-calibrated) under the `soma` protocol
+//! - `label_soma_34`: walking5 (34 markers, 1103 frames at 250 Hz, self-calibrated) under the `soma` protocol
 //!   as fragments: the whole robust pipeline (boots, tracking, votes, fragment checks).
-//! - `label_soma_points_40`: the same as per-frame points in random order.
-//! - `boot_40`, `boot_62`: one boot (global rotation search, articulation, verification) of a frame of walking5
+//! - `label_soma_points_34`: the same as per-frame points in random order.
+//! - `label_soma_42`: dataWithNaNsWithSpaces (42 markers, 427 frames at 100 Hz), the same way: a shorter trial,
+//!   where the boots' fixed cost weighs more per frame.
+//! - `boot_34`, `boot_62`: one boot (global rotation search, articulation, verification) of a frame of walking5
 //!   and of PronetoRun01 (62 markers), turned by an arbitrary rotation.
 
 use divan::Bencher;
@@ -25,9 +27,11 @@ fn trial(name: &str) -> trial::Trial {
         .trial
 }
 
-fn soma_input(form: InputForm) -> (trial::Trial, BodyModel) {
-    let t = trial("opensim-core--OpenSim__Tests__shared__walking5.c3d");
-    let template = calibrate(&t, &CalibrateOptions::default()).expect("calibrating walking5");
+const WALKING5: &str = "opensim-core--OpenSim__Tests__shared__walking5.c3d";
+
+fn soma_input(name: &str, form: InputForm) -> (trial::Trial, BodyModel) {
+    let t = trial(name);
+    let template = calibrate(&t, &CalibrateOptions::default()).expect("calibrating a shared trial");
     let names: Vec<String> = template.marker_names().map(String::from).collect();
     let options = CorruptOptions {
         protocol: Protocol::Soma,
@@ -41,11 +45,13 @@ fn soma_input(form: InputForm) -> (trial::Trial, BodyModel) {
     )
 }
 
-#[divan::bench(sample_count = 10, sample_size = 1)]
-fn label_soma_40(bencher: Bencher) {
-    let (input, model) = soma_input(InputForm::Tracklets);
+fn label_soma(name: &str, form: InputForm, bencher: Bencher) {
+    let (input, model) = soma_input(name, form);
     let options = AutoOptions {
-        input: InputKind::Tracklets,
+        input: match form {
+            InputForm::Points => InputKind::Points,
+            _ => InputKind::Tracklets,
+        },
         ..Default::default()
     };
     bencher
@@ -54,15 +60,22 @@ fn label_soma_40(bencher: Bencher) {
 }
 
 #[divan::bench(sample_count = 10, sample_size = 1)]
-fn label_soma_points_40(bencher: Bencher) {
-    let (input, model) = soma_input(InputForm::Points);
-    let options = AutoOptions {
-        input: InputKind::Points,
-        ..Default::default()
-    };
-    bencher
-        .counter(ItemsCount::new(input.frames()))
-        .bench_local(|| assign_with_model(&input, &model, &options));
+fn label_soma_34(bencher: Bencher) {
+    label_soma(WALKING5, InputForm::Tracklets, bencher);
+}
+
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn label_soma_points_34(bencher: Bencher) {
+    label_soma(WALKING5, InputForm::Points, bencher);
+}
+
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn label_soma_42(bencher: Bencher) {
+    label_soma(
+        "opensim-core--OpenSim__Common__Test__dataWithNaNsWithSpaces.trc",
+        InputForm::Tracklets,
+        bencher,
+    );
 }
 
 fn boot_frame(name: &str, frame: usize, bencher: Bencher) {
@@ -80,12 +93,8 @@ fn boot_frame(name: &str, frame: usize, bencher: Bencher) {
 }
 
 #[divan::bench(sample_count = 20)]
-fn boot_40(bencher: Bencher) {
-    boot_frame(
-        "opensim-core--OpenSim__Tests__shared__walking5.c3d",
-        500,
-        bencher,
-    );
+fn boot_34(bencher: Bencher) {
+    boot_frame(WALKING5, 500, bencher);
 }
 
 #[divan::bench(sample_count = 20)]
