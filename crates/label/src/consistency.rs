@@ -49,7 +49,8 @@ impl Default for ConsistencyOptions {
     fn default() -> Self {
         ConsistencyOptions {
             samples: 24,
-            min_gain: 0.5,
+            // Half of what it was before the in-bounds grading, which roughly halved what a passing check scores.
+            min_gain: 0.25,
             sweeps: 4,
             candidates: 4,
             chirality: 1.0,
