@@ -70,7 +70,7 @@ fn each_corruption_alone_and_all_together() {
     let (t, template) = figure();
     // (what, options, accuracy floor)
     let cases = [
-        // Measured: 1.0, 0.971, 1.0, 1.0, 0.944, 0.944, 0.900, 0.977, 1.0 (0.926 for occlusion, 0.936 turned and
+        // Measured: 1.0, 0.980, 1.0, 1.0, 0.954, 0.945, 0.921, 0.977, 1.0 (0.926 for occlusion, 0.936 turned and
         // 0.908 on seed 3 before the consistency search graded its pair checks; when first written, before the
         // whole-trial consistency search and the linking of points: 0.896, 0.889, 0.874, 0.818, 0.860 for the
         // occluded cases, 0.993 for points). Five of the figure's 14 markers occluded per frame is a third of the
@@ -95,7 +95,7 @@ fn each_corruption_alone_and_all_together() {
                 seed: 3,
                 ..soma(5, 3, 50)
             },
-            0.89,
+            0.91,
         ),
         (
             "all, so3 seed 1",
@@ -125,7 +125,7 @@ fn each_corruption_alone_and_all_together() {
             "{what}: accuracy {:.4} < {floor}",
             e.scores.accuracy
         );
-        // At most 12 % of the ghost points get a name (measured: at most 9.8 %).
+        // At most 12 % of the ghost points get a name (measured: at most 11.0 %, all corruptions together).
         assert!(
             e.scores.ghosts_named * 100 <= 12 * e.scores.ghosts.max(1),
             "{what}: {} ghosts named",
