@@ -12,17 +12,20 @@
 //!   half-widths, −w·(1 + excess / slack) (at most −3w) when it is not. A pair's weight w falls with the width of
 //!   its bounds (a rigid pair says much, a pair across a joint little). A template from a standing trial knows
 //!   one pose only ([`BodyModel::dynamic`]): it is judged on its rigid group pairs ([`BodyModel::pairs`])
-//!   instead, with their tolerance, and every distance within it scores the full w. Pair distances cannot tell a marker set from its
-//!   mirror image (LASI and RASI swapped about a sacrum marker); orientation checks can: each marker's triangles
-//!   with two rigid neighbours, and a far marker off their plane whose side does not change, add +w when the
-//!   signed volume has the reference's sign and −2w when it is flipped. A right name gains from most of its
-//!   checks, a ghost's or a wrong one's loses, so naming, renaming and un-naming all answer to one sum.
+//!   instead, with their tolerance, and every distance within it scores the full w. Pair distances cannot tell a
+//!   marker set from its mirror image (LASI and RASI swapped about a sacrum marker); orientation checks can: each
+//!   marker's triangles with two rigid neighbours, and a far marker off their plane whose side does not change,
+//!   add +w when the signed volume has the reference's sign and −2w when it is flipped. A right name gains from
+//!   most of its checks, a ghost's or a wrong one's loses, so naming, renaming and un-naming all answer to one
+//!   sum.
 //! - **Moves**, fragment by fragment, longest first: give fragment g another name b (whoever holds b during g's
 //!   life gives it up, and, when that is one fragment, may take g's old name in exchange, or another name of its
-//!   own whose holder then gives it up: a cycle of three); take g's name away; or, when g's segment is its own
-//!   mirror image (a left/right-symmetric cluster), swap every name of the segment for its mirror name on all the
-//!   fragments holding them over the stretch they span. The best move that raises the score by more than
-//!   [`ConsistencyOptions::min_gain`] is made. Sweeps repeat until nothing moves.
+//!   own whose holder then gives it up or takes a name free over its life: a cycle of three; when several
+//!   fragments hold b during g's life, they may all move on to one name together, and its holders to g's old name
+//!   or a free one); take g's name away; or, when g's segment is its own mirror image (a left/right-symmetric
+//!   cluster), swap every name of the segment for its mirror name on all the fragments holding them over the
+//!   stretch they span. The best move that raises the score by more than [`ConsistencyOptions::min_gain`] per
+//!   frame of g is made. Sweeps repeat until nothing moves.
 //!
 //! Names never overlap: every move keeps each name on at most one fragment per frame.
 
@@ -128,7 +131,7 @@ fn rigid_neighbours(model: &BodyModel, i: usize) -> Vec<usize> {
 fn tetrahedra(model: &BodyModel) -> Vec<Vec<Tetrahedron>> {
     let n = model.len();
     let r = &model.reference;
-    // In a template from motion, the apex's distances to the triangle must have stayed within 15 %: then its
+    // In a template from motion, the apex's distances to the triangle must have stayed within 25 %: then its
     // place relative to the triangle changed little, and the volume, which cannot change sign without passing
     // through zero, kept its sign over the whole calibration trial. (A standing template knows one pose; there
     // the 35° elevation alone has to do.)
@@ -787,6 +790,50 @@ mod tests {
             improve(&model, &obs, &mut names, &ConsistencyOptions::default()),
             0
         );
+        assert_eq!(names, right);
+    }
+
+    #[test]
+    fn three_names_shifted_along_a_leg_across_fragments_are_put_back() {
+        let trial = labelled_turning_figure(&TurningOptions {
+            occlusion: 0.0,
+            swing_deg: 45.0,
+            ..TurningOptions::default()
+        });
+        let template = calibrate(&trial, &CalibrateOptions::default()).expect("calibrates");
+        let model = BodyModel::new(&template);
+        let nt = trial.markers();
+        let col = |m: &str| trial.index_of(m).expect("a marker of the figure");
+        let (thigh, shank, ankle) = (col("LTHI"), col("LSHN"), col("LANK"));
+        // The shank's and the ankle's columns each broken into three fragments (ids after the columns'), the
+        // thigh's left whole.
+        let mut obs = fragments_of(&trial);
+        let third = trial.frames() / 3;
+        for f in 0..trial.frames() {
+            for k in obs.frame(f) {
+                let t = obs.fragment[k] as usize;
+                let piece = (f / third).min(2) as u32;
+                if t == shank {
+                    obs.fragment[k] = nt as u32 + piece;
+                } else if t == ankle {
+                    obs.fragment[k] = nt as u32 + 3 + piece;
+                }
+            }
+        }
+        let id = |m: &str| model.names.iter().position(|x| x == m).map(|i| i as u32);
+        let mut right: Vec<Option<u32>> = (0..nt).map(|t| id(&trial.labels[t])).collect();
+        right[shank] = None;
+        right[ankle] = None;
+        right.extend([id("LSHN"); 3]);
+        right.extend([id("LANK"); 3]);
+        // Tracking's cycle: the shank pieces named as the thigh, the ankle pieces as the shank, the thigh unnamed.
+        let mut names = right.clone();
+        names[thigh] = None;
+        for p in 0..3 {
+            names[nt + p] = id("LTHI");
+            names[nt + 3 + p] = id("LSHN");
+        }
+        improve(&model, &obs, &mut names, &ConsistencyOptions::default());
         assert_eq!(names, right);
     }
 }
