@@ -754,15 +754,20 @@ mod tests {
         assert_eq!(swapped, [("LSHO", "RSHO"), ("RSHO", "LSHO")]);
     }
 
-    #[test]
-    fn a_wrong_name_blocking_the_right_fragment_is_undone() {
+    /// The turning figure with its limbs swinging 45°, unoccluded, and the model of its own calibration.
+    fn swinging_figure() -> (trial::Trial, BodyModel) {
         let trial = labelled_turning_figure(&TurningOptions {
             occlusion: 0.0,
             swing_deg: 45.0,
             ..TurningOptions::default()
         });
         let template = calibrate(&trial, &CalibrateOptions::default()).expect("calibrates");
-        let model = BodyModel::new(&template);
+        (trial, BodyModel::new(&template))
+    }
+
+    #[test]
+    fn a_wrong_name_blocking_the_right_fragment_is_undone() {
+        let (trial, model) = swinging_figure();
         let obs = fragments_of(&trial);
         let right: Vec<Option<u32>> = (0..trial.markers())
             .map(|t| {
@@ -795,13 +800,7 @@ mod tests {
 
     #[test]
     fn three_names_shifted_along_a_leg_across_fragments_are_put_back() {
-        let trial = labelled_turning_figure(&TurningOptions {
-            occlusion: 0.0,
-            swing_deg: 45.0,
-            ..TurningOptions::default()
-        });
-        let template = calibrate(&trial, &CalibrateOptions::default()).expect("calibrates");
-        let model = BodyModel::new(&template);
+        let (trial, model) = swinging_figure();
         let nt = trial.markers();
         let col = |m: &str| trial.index_of(m).expect("a marker of the figure");
         let (thigh, shank, ankle) = (col("LTHI"), col("LSHN"), col("LANK"));

@@ -8,7 +8,7 @@
 //! a few wrong names do not decide) is not, and is dropped from the checks of the passes that follow.
 
 use crate::boot::BodyModel;
-use crate::tracking::{NO_FRAGMENT, Observations};
+use crate::tracking::Observations;
 
 /// Options of [`drop_loose_pairs`].
 #[derive(Debug, Clone, PartialEq)]
@@ -45,14 +45,7 @@ pub fn drop_loose_pairs(
     let mut seen: Vec<Vec<Option<nalgebra::Point3<f64>>>> = Vec::new();
     for f in (0..obs.frames).step_by(step) {
         let mut at = vec![None; n];
-        for k in obs.frame(f) {
-            let g = obs.fragment[k];
-            if g != NO_FRAGMENT
-                && let Some(Some(i)) = names.get(g as usize)
-            {
-                at[*i as usize] = Some(obs.points[k]);
-            }
-        }
+        obs.named_in_frame(f, names, &mut at);
         seen.push(at);
     }
     // Whether markers a and b stay rigid (their 10th–90th percentile range within `spread` tolerances), or

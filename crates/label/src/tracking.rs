@@ -56,6 +56,20 @@ impl Observations {
         out
     }
 
+    /// Frame `f`'s point for each marker under fragment names `names` (indexed by fragment id), `None` for a
+    /// marker no fragment in the frame is named as; `at` must hold one entry per marker.
+    pub fn named_in_frame(&self, f: usize, names: &[Option<u32>], at: &mut [Option<Point3<f64>>]) {
+        at.iter_mut().for_each(|a| *a = None);
+        for k in self.frame(f) {
+            let g = self.fragment[k];
+            if g != NO_FRAGMENT
+                && let Some(Some(i)) = names.get(g as usize)
+            {
+                at[*i as usize] = Some(self.points[k]);
+            }
+        }
+    }
+
     /// Number of fragments (one more than the largest id).
     pub fn fragments(&self) -> usize {
         self.fragment
@@ -1191,15 +1205,7 @@ pub fn cross_check_boots(
     let mut fit = |names: &[Option<u32>]| -> (f64, usize) {
         let (mut c, mut cnt) = (0.0, 0usize);
         for &f in &sample {
-            at.iter_mut().for_each(|a| *a = None);
-            for k in obs.frame(f) {
-                let g = obs.fragment[k];
-                if g != NO_FRAGMENT
-                    && let Some(Some(i)) = names.get(g as usize)
-                {
-                    at[*i as usize] = Some(obs.points[k]);
-                }
-            }
+            obs.named_in_frame(f, names, &mut at);
             for i in 0..n {
                 let Some(p) = at[i] else { continue };
                 for &(k, mean, tol) in &near[i] {
