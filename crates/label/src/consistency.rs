@@ -414,6 +414,13 @@ pub fn improve(
         (s, top)
     };
     let quick = |holder: &[usize], g: usize, i: usize| quick_at(holder, g, i, 4);
+    // Whether name d is free over fragment o's whole life once the fragments `vacating` give up theirs.
+    let free_over = |holder: &[usize], o: usize, d: usize, vacating: &[usize]| {
+        frag_obs[o].iter().all(|&(f, _)| {
+            let x = holder[f * n + d];
+            x == NONE || vacating.contains(&frag(x))
+        })
+    };
     let set_name = |holder: &mut [usize], names: &mut [Option<u32>], g: usize, to: Option<u32>| {
         if let Some(i) = names[g] {
             for &(f, k) in &frag_obs[g] {
@@ -582,14 +589,8 @@ pub fn improve(
                                 }
                             }
                         }
-                        let free_for_all = |d: usize| {
-                            displaced.iter().all(|&o| {
-                                frag_obs[o].iter().all(|&(f, _)| {
-                                    let x = holder[f * n + d];
-                                    x == NONE || frag(x) == g
-                                })
-                            })
-                        };
+                        let free_for_all =
+                            |d: usize| displaced.iter().all(|&o| free_over(&holder, o, d, &[g]));
                         let then: Option<u32> =
                             match displaced.iter().max_by_key(|&&o| frag_obs[o].len()) {
                                 None => None,
@@ -640,12 +641,7 @@ pub fn improve(
                         };
                         consider(&mut holder, names, change.clone());
                         if let Some(o) = last {
-                            let freed = |d: usize| {
-                                frag_obs[o].iter().all(|&(f, _)| {
-                                    let x = holder[f * n + d];
-                                    x == NONE || frag(x) == g || frag(x) == h
-                                })
-                            };
+                            let freed = |d: usize| free_over(&holder, o, d, &[g, h]);
                             let best_free = (0..n)
                                 .filter(|&d| d != b && d != c && Some(d as u32) != names[o])
                                 .filter(|&d| freed(d))
