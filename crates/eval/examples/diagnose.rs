@@ -2,7 +2,8 @@
 //! what it got. A developer's tool for finding the labeller's failure modes.
 //!
 //! `cargo run --release -p swarmlabel-eval --example diagnose -- FILE [clean|soma] [none|yaw|so3] [SEED] [points]`
-//! (`DIAG_TEMPLATE=subject.toml` to label against a template instead of one calibrated from the trial)
+//! (`DIAG_TEMPLATE=subject.toml` to label against a template instead of one calibrated from the trial;
+//! `DIAG_GAPS=1` for how far each lost run is from a kept run of its marker)
 
 use label::auto::{AutoOptions, InputKind, assign_with_model};
 use label::boot::BodyModel;
@@ -102,6 +103,9 @@ fn main() {
         })
         .collect();
     timeline(&c, &l, &obs_cols, &names);
+    if std::env::var("DIAG_GAPS").is_ok() {
+        gaps(&c, &l.names, &names);
+    }
     println!(
         "{:>6} {:>6} {:>6} {:>5} {:>8} {:>8}",
         "len", "from", "to", "col", "truth", "got"
@@ -166,4 +170,94 @@ pub fn timeline(
         }
         println!();
     }
+}
+
+/// With `DIAG_GAPS=1`: for each run (one column, one true marker) that lost its name, the nearest run of the same
+/// marker that kept it, the frames between, and how far extrapolations from that run land: at its own velocity,
+/// and at the mean of both runs' velocities (what [`label::tracking::name_leftovers`] bridges with).
+fn gaps(c: &swarmlabel_eval::Corrupted, got: &[Option<u32>], names: &[String]) {
+    let (frames, cols) = (c.input.frames(), c.input.markers());
+    // Runs: (column, first frame, last frame, true marker, named right throughout).
+    let mut runs: Vec<(usize, usize, usize, u32, bool)> = Vec::new();
+    for col in 0..cols {
+        let mut f = 0;
+        while f < frames {
+            let k = f * cols + col;
+            if c.input.get(f, col).is_none() || c.ghost[k] || c.truth[k].is_none() {
+                f += 1;
+                continue;
+            }
+            let t = c.truth[k].unwrap();
+            let s = f;
+            while f < frames && c.input.get(f, col).is_some() && c.truth[f * cols + col] == Some(t)
+            {
+                f += 1;
+            }
+            let right = (s..f).all(|g| got[g * cols + col] == Some(t));
+            runs.push((col, s, f - 1, t, right));
+        }
+    }
+    let at = |f: usize, col: usize| c.input.get(f, col).unwrap();
+    let mut hist = std::collections::BTreeMap::new();
+    for r in runs.iter().filter(|r| !r.4) {
+        let len = r.2 - r.1 + 1;
+        let mut best: Option<(usize, f64, f64, f64, f64)> = None;
+        for o in runs.iter().filter(|o| o.4 && o.3 == r.3) {
+            let (gap, q, p) = if o.2 < r.1 && o.2 > o.1 {
+                let v = at(o.2, o.0) - at(o.2 - 1, o.0);
+                let gap = r.1 - o.2;
+                (gap, at(o.2, o.0) + v * gap as f64, at(r.1, r.0))
+            } else if o.1 > r.2 && o.2 > o.1 {
+                let v = at(o.1, o.0) - at(o.1 + 1, o.0);
+                let gap = o.1 - r.2;
+                (gap, at(o.1, o.0) + v * gap as f64, at(r.2, r.0))
+            } else {
+                continue;
+            };
+            let err = (p - q).norm();
+            // Both sides: the kept run's velocity at its edge and the lost run's at its own.
+            let (a_end, b_start, va, vb) = if o.2 < r.1 {
+                let va = at(o.2, o.0) - at(o.2 - 1, o.0);
+                let vb = if r.2 > r.1 {
+                    at(r.1 + 1, r.0) - at(r.1, r.0)
+                } else {
+                    va
+                };
+                (at(o.2, o.0), at(r.1, r.0), va, vb)
+            } else {
+                let vb = at(o.1 + 1, o.0) - at(o.1, o.0);
+                let va = if r.2 > r.1 {
+                    at(r.2, r.0) - at(r.2 - 1, r.0)
+                } else {
+                    vb
+                };
+                (at(r.2, r.0), at(o.1, o.0), va, vb)
+            };
+            let two = ((b_start - a_end) - (va + vb) * (gap as f64 / 2.0)).norm();
+            let acc = (vb - va).norm() / gap as f64;
+
+            let speed = (at(o.1.max(o.2 - 1), o.0) - at(o.2, o.0)).norm();
+            if best.is_none_or(|b| gap < b.0) {
+                best = Some((gap, err, two, acc, speed));
+            }
+        }
+        let key = best.map_or(999, |b| b.0.min(40));
+        *hist.entry(key).or_insert(0usize) += len;
+        if let Some((gap, err, two, acc, speed)) = best {
+            println!(
+                "gap {gap:>4} len {len:>3} {:>6} frames {}..{}: extrapolated {err:>6.1} mm off by its own \
+                 velocity, {two:>6.1} mm by both sides'; speed {speed:>5.1} mm/frame, acceleration {acc:>4.2} \
+                 mm/frame²",
+                names[r.3 as usize], r.1, r.2
+            );
+        } else {
+            println!(
+                "gap none len {:>3} {:>6} frames {}..{}",
+                len, names[r.3 as usize], r.1, r.2
+            );
+        }
+    }
+    println!(
+        "lost observations by gap to a kept run of the same marker (40 = 40+, 999 = none): {hist:?}"
+    );
 }

@@ -949,6 +949,11 @@ pub struct LeftoverOptions {
     pub margin: f64,
     /// Frames a name may be missing between the fragment that held it and an unnamed fragment that continues it.
     pub max_gap: usize,
+    /// Longest gap (frames) bridged with both sides' velocities known, and its gate: `bridge_gate_mm` plus
+    /// `bridge_per_mm` per millimetre travelled across the gap.
+    pub bridge_gap: usize,
+    pub bridge_gate_mm: f64,
+    pub bridge_per_mm: f64,
 }
 
 impl Default for LeftoverOptions {
@@ -958,12 +963,20 @@ impl Default for LeftoverOptions {
             gate_mm: 20.0,
             margin: 0.5,
             max_gap: 6,
+            bridge_gap: 40,
+            bridge_gate_mm: 15.0,
+            bridge_per_mm: 0.1,
         }
     }
 }
 
 /// Names fragments that tracking left without a name (a marker re-appearing after an occlusion next to markers
-/// that are held, where the frame-by-frame gates were too tight or the tracker looked elsewhere).
+/// that are held, where the frame-by-frame gates were too tight or the tracker looked elsewhere;
+/// or a marker nearly alone in view at the edge of the volume, where tracking holds too little).
+///
+/// A fragment may continue a name held just before it starts (or just after it ends): within `max_gap` frames by
+/// the name's own velocity; within `bridge_gap` frames when both sides' velocities are known, by their mean, which
+/// is exact for constant acceleration. Chains of such fragments are named one link per round.
 ///
 /// For each unnamed fragment and each name free over the fragment's whole life, the name's position is predicted
 /// in a sample of the fragment's frames by the rigid fit of its group mates' template positions onto the points
@@ -1049,6 +1062,12 @@ pub fn name_leftovers(
             let mut scored: Vec<(f64, usize)> = Vec::new();
             let (f0, k0) = list[0];
             let (f1, k1) = list[list.len() - 1];
+            // The fragment's next observation inwards from each edge, when it is in the adjacent frame.
+            let in0 = list.get(1).filter(|x| x.0 == f0 + 1).map(|x| x.1);
+            let in1 = (list.len() >= 2)
+                .then(|| list[list.len() - 2])
+                .filter(|x| x.0 + 1 == f1)
+                .map(|x| x.1);
             for i in 0..n {
                 if holder[fm * n + i] != usize::MAX {
                     continue;
@@ -1056,8 +1075,8 @@ pub fn name_leftovers(
                 // Continuity: the fragment starts where the name, held just before, was heading (or ends where the
                 // name, held just after, comes from).
                 let mut cont = f64::INFINITY;
-                for (edge, k, dir) in [(f0, k0, -1isize), (f1, k1, 1)] {
-                    for gap in 1..=opts.max_gap {
+                for (edge, k, inner, dir) in [(f0, k0, in0, -1isize), (f1, k1, in1, 1)] {
+                    for gap in 1..=opts.max_gap.max(opts.bridge_gap) {
                         let f_a = edge as isize + dir * gap as isize;
                         let f_b = f_a + dir;
                         if f_b < 0 || f_b >= frames as isize {
@@ -1072,9 +1091,21 @@ pub fn name_leftovers(
                         } else {
                             obs.points[ha] - obs.points[hb]
                         };
-                        let q = obs.points[ha] + v * gap as f64;
-                        let gate = (opts.gate_mm + 0.5 * v.norm()) * gap as f64;
-                        cont = cont.min((obs.points[k] - q).norm() / gate);
+                        if gap <= opts.max_gap {
+                            let q = obs.points[ha] + v * gap as f64;
+                            let gate = (opts.gate_mm + 0.5 * v.norm()) * gap as f64;
+                            cont = cont.min((obs.points[k] - q).norm() / gate);
+                        }
+                        // Both sides' velocities: the mean of the two carries the name across a longer gap (its
+                        // error grows with the jerk, not with the acceleration), gated by the distance travelled.
+                        if hb != usize::MAX
+                            && let Some(w) = inner.map(|j| obs.points[j] - obs.points[k])
+                        {
+                            let q = obs.points[ha] + (v + w) * (gap as f64 / 2.0);
+                            let gate = opts.bridge_gate_mm
+                                + opts.bridge_per_mm * gap as f64 * (v.norm() + w.norm()) / 2.0;
+                            cont = cont.min((obs.points[k] - q).norm() / gate);
+                        }
                         break;
                     }
                 }
@@ -1379,6 +1410,37 @@ mod tests {
         let mut names = vec![Some(0), None];
         name_leftovers(&model, &o, &mut names, &LeftoverOptions::default());
         assert_eq!(names, vec![Some(0), None]);
+    }
+
+    #[test]
+    fn a_marker_alone_in_view_is_carried_across_a_long_occlusion_by_both_sides_velocities() {
+        // Marker 0 accelerates along x (x = 10 f + 0.1 f²) with no group mate in view: named in frames 0-9,
+        // occluded for 25 frames, back unnamed in frames 35-44; a ghost 300 mm away lives over the same frames.
+        let x = |f: usize, shift: f64| 10.0 * f as f64 + 0.1 * (f * f) as f64 + shift;
+        let trial = |shift: f64| -> Observations {
+            let frames: Vec<Vec<(f64, u32)>> = (0..45)
+                .map(|f| match f {
+                    0..10 => vec![(x(f, 0.0), 0)],
+                    10..35 => vec![],
+                    _ => vec![(x(f, shift), 1), (x(f, 300.0), 2)],
+                })
+                .collect();
+            let refs: Vec<&[(f64, u32)]> = frames.iter().map(Vec::as_slice).collect();
+            obs_of(&refs)
+        };
+        let model = BodyModel::new(&crate::template::Template::paper14());
+        let mut names = vec![Some(0), None, None];
+        name_leftovers(&model, &trial(0.0), &mut names, &LeftoverOptions::default());
+        assert_eq!(names, vec![Some(0), Some(0), None]);
+        // Back 60 mm off the path it was on, it is not taken for the same marker.
+        let mut names = vec![Some(0), None, None];
+        name_leftovers(
+            &model,
+            &trial(60.0),
+            &mut names,
+            &LeftoverOptions::default(),
+        );
+        assert_eq!(names, vec![Some(0), None, None]);
     }
 
     #[test]
