@@ -96,6 +96,10 @@ pub struct TrackOptions {
     pub reboot_fraction: f64,
     /// Frames between two re-boot attempts.
     pub reboot_interval: usize,
+    /// A re-boot must verify at least this share of the template's markers. A frame with a handful of markers in
+    /// view (the subject at the edge of the volume) and a few ghosts passes the relative entrance threshold with a
+    /// wrong but self-consistent labelling; such stretches are named by continuity instead ([`name_leftovers`]).
+    pub reboot_min_share: f64,
     /// Cost factor for a point continuing the fragment the marker is on.
     pub fragment_bonus: f64,
     pub boot: BootOptions,
@@ -114,6 +118,7 @@ impl Default for TrackOptions {
             template_gate_mm: 50.0,
             reboot_fraction: 0.5,
             reboot_interval: 10,
+            reboot_min_share: 0.3,
             fragment_bonus: 0.3,
             boot: BootOptions::default(),
             boot_attempts: 8,
@@ -488,6 +493,7 @@ impl State<'_> {
             if let Some(bt) = boot(self.model, self.frame_points(f), &self.opts.boot)
                 && bt.accepted
                 && bt.verified > held
+                && bt.verified as f64 >= self.opts.reboot_min_share * n as f64
             {
                 self.accepted += 1;
                 self.reboots.push(f);
@@ -971,8 +977,8 @@ impl Default for LeftoverOptions {
 }
 
 /// Names fragments that tracking left without a name (a marker re-appearing after an occlusion next to markers
-/// that are held, where the frame-by-frame gates were too tight or the tracker looked elsewhere;
-/// or a marker nearly alone in view at the edge of the volume, where tracking holds too little).
+/// that are held, where the frame-by-frame gates were too tight or the tracker looked elsewhere; or a marker
+/// nearly alone in view at the edge of the volume, where tracking holds too little and re-boots are refused).
 ///
 /// A fragment may continue a name held just before it starts (or just after it ends): within `max_gap` frames by
 /// the name's own velocity; within `bridge_gap` frames when both sides' velocities are known, by their mean, which
