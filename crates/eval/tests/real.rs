@@ -291,3 +291,22 @@ fn a_mirrored_symmetric_cluster_is_turned_back() {
         e.scores.accuracy
     );
 }
+
+/// A marker nearly alone in view keeps its name: walking5 enters the volume with 2–5 markers in view for its first
+/// 300 frames, and the soma protocol occludes them in bursts of up to 20 frames. Before names were carried across
+/// such gaps by both sides' velocities and re-boots on a handful of points were refused, 464 of its 17956 marker
+/// points lost their names there (seed 1, turned about the vertical: accuracy 0.9742).
+#[test]
+fn walking5_markers_alone_at_the_edge_of_the_volume_keep_their_names() {
+    let e = self_calibrated_whole(
+        "opensim-core--OpenSim__Tests__shared__walking5.c3d",
+        Protocol::Soma,
+        Rotate::Yaw,
+    );
+    // Measured 0.9957.
+    assert!(
+        e.scores.accuracy >= 0.99,
+        "accuracy {:.4}",
+        e.scores.accuracy
+    );
+}
