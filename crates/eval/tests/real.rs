@@ -310,3 +310,25 @@ fn walking5_markers_alone_at_the_edge_of_the_volume_keep_their_names() {
         e.scores.accuracy
     );
 }
+
+/// A segment's names shifted round its markers are put back: in PronetoRun01 under soma (seed 3) the first boot
+/// named the right forearm cluster one marker along (RFAPA as RFADA, RFADP as RULN, …) and tracking carried it
+/// over the whole trial (accuracy 0.9020). The cross-check boots that got the forearm right got other segments
+/// wrong, so none was taken whole; their forearm names alone improve the whole-trial fit.
+#[test]
+fn prone_to_run_forearm_names_shifted_at_the_boot_are_put_back() {
+    let e = self_calibrated_whole_with(
+        "auto-marker-label--data__transfer_learning_data__PronetoRun01.c3d",
+        CorruptOptions {
+            protocol: Protocol::Soma,
+            seed: 3,
+            ..Default::default()
+        },
+    );
+    // Measured 0.9698.
+    assert!(
+        e.scores.accuracy >= 0.96,
+        "accuracy {:.4}",
+        e.scores.accuracy
+    );
+}

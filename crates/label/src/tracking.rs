@@ -1194,6 +1194,10 @@ pub fn name_leftovers(
     total
 }
 
+/// How much a boot's names for one segment must improve the whole-trial fit to be taken. One segment is a small
+/// part of the mean, so any clear improvement counts: the margin is only there against rounding.
+const SEGMENT_MARGIN: f64 = 0.001;
+
 /// Checks the fragment names against independent boots at frames spread over the whole trial, so that one wrong
 /// first boot carried by tracking for the whole trial (two ankle markers swapped at the boot frame, say) is
 /// repaired.
@@ -1205,8 +1209,11 @@ pub fn name_leftovers(
 /// over neighbour pairs (under 450 mm) in a sample of frames drops by `margin` or more, without losing more than
 /// 1% of the named observations; or, for a swap the pair distances barely tell apart (two markers of one wrist
 /// bar), when the fit is no worse and most accepted boots (3 at least), wherever they saw it, ask for each renaming.
-/// Boots in unusual poses make mistakes of their own; the whole-trial fit is what tells the two apart. Returns how
-/// many boots' names were taken.
+/// Boots in unusual poses make mistakes of their own; the whole-trial fit is what tells the two apart. A boot whose
+/// names are not taken as a whole is tried segment by segment, where it renames two or more of a segment's markers:
+/// names shifted round a forearm cluster at the first boot are put right by a boot that got the forearm right and
+/// a leg wrong. Returns how many boots' (or segments') names were taken.
+
 pub fn cross_check_boots(
     model: &BodyModel,
     obs: &Observations,
@@ -1325,23 +1332,29 @@ pub fn cross_check_boots(
         if change.is_empty() {
             continue;
         }
-        let mut trial_names = names.to_vec();
-        for &(g, i) in &change {
-            trial_names[g] = Some(i);
-        }
-        for h in 0..nf {
-            if change.iter().any(|c| c.0 == h) {
-                continue;
+        // The boot's names on the fragments it saw: an overlapping fragment that held a taken name gets the one
+        // given up, when free, else none.
+        let rename = |names: &[Option<u32>], change: &[(usize, u32)]| -> Vec<Option<u32>> {
+            let mut trial_names = names.to_vec();
+            for &(g, i) in change {
+                trial_names[g] = Some(i);
             }
-            let Some(m) = names[h] else { continue };
-            let Some(&(g, _)) = change.iter().find(|&&(g, i)| i == m && overlaps(g, h)) else {
-                continue;
-            };
-            let freed = names[g].filter(|&x| {
-                (0..nf).all(|o| o == h || trial_names[o] != Some(x) || !overlaps(o, h))
-            });
-            trial_names[h] = freed;
-        }
+            for h in 0..nf {
+                if change.iter().any(|c| c.0 == h) {
+                    continue;
+                }
+                let Some(m) = names[h] else { continue };
+                let Some(&(g, _)) = change.iter().find(|&&(g, i)| i == m && overlaps(g, h)) else {
+                    continue;
+                };
+                let freed = names[g].filter(|&x| {
+                    (0..nf).all(|o| o == h || trial_names[o] != Some(x) || !overlaps(o, h))
+                });
+                trial_names[h] = freed;
+            }
+            trial_names
+        };
+        let trial_names = rename(names, &change);
         let (after, named_after) = fit(&trial_names);
         // Or most boots agree on every renaming (wherever in the trial they saw it), and the fit is no worse.
         let agreed = change.iter().all(|&(g, i)| {
@@ -1355,6 +1368,32 @@ pub fn cross_check_boots(
             names.copy_from_slice(&trial_names);
             (now, named) = (after, named_after);
             taken += 1;
+            continue;
+        }
+        // A boot right about one segment and wrong elsewhere (names shifted round a forearm cluster by tracking,
+        // a leg the boot itself got wrong): its names for each segment on their own, where it renames two or more.
+        let mut segs: Vec<usize> = change
+            .iter()
+            .filter_map(|&(_, i)| model.segment_of[i as usize])
+            .collect();
+        segs.sort_unstable();
+        segs.dedup();
+        for sgm in segs {
+            let part: Vec<(usize, u32)> = change
+                .iter()
+                .copied()
+                .filter(|&(_, i)| model.segment_of[i as usize] == Some(sgm))
+                .collect();
+            if part.len() < 2 {
+                continue;
+            }
+            let trial_names = rename(names, &part);
+            let (after, named_after) = fit(&trial_names);
+            if after < (1.0 - SEGMENT_MARGIN) * now && 100 * named_after >= 99 * named {
+                names.copy_from_slice(&trial_names);
+                (now, named) = (after, named_after);
+                taken += 1;
+            }
         }
     }
     taken
