@@ -1213,7 +1213,6 @@ const SEGMENT_MARGIN: f64 = 0.001;
 /// names are not taken as a whole is tried segment by segment, where it renames two or more of a segment's markers:
 /// names shifted round a forearm cluster at the first boot are put right by a boot that got the forearm right and
 /// a leg wrong. Returns how many boots' (or segments') names were taken.
-
 pub fn cross_check_boots(
     model: &BodyModel,
     obs: &Observations,
