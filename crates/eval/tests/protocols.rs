@@ -70,14 +70,16 @@ fn each_corruption_alone_and_all_together() {
     let (t, template) = figure();
     // (what, options, accuracy floor)
     let cases = [
-        // Measured: 1.0, 0.997, 1.0, 1.0, 0.964, 0.949, 0.949, 0.998, 1.0 (0.980, 0.954, 0.945, 0.921 and 0.977
-        // for the occluded cases before markers alone in view were carried across occlusions by both sides'
-        // velocities; 0.926 for occlusion, 0.936 turned and 0.908 on seed 3 before the consistency search graded
-        // its pair checks; when first written, before the whole-trial consistency search and the linking of
-        // points: 0.896, 0.889, 0.874, 0.818, 0.860, and 0.993 for points). Five of the figure's 14 markers
-        // occluded per frame is a third of the body: occlusion is what costs accuracy here.
+        // Measured: 1.0, 0.983, 1.0, 1.0, 0.964, 0.948, 0.943, 0.998, 1.0 (0.997 for occlusion and 0.949 on seed 3
+        // before the pair checks were graded on the calibration's spread, which gained 0.3 points on the real
+        // trials; 0.980, 0.954, 0.945, 0.921 and 0.977 for the occluded cases before markers alone in view were
+        // carried across occlusions by both sides' velocities; 0.926 for occlusion, 0.936 turned and 0.908 on
+        // seed 3 before the consistency search graded its pair checks; when first written, before the
+        // whole-trial consistency search and the linking of points: 0.896, 0.889, 0.874, 0.818, 0.860, and 0.993
+        // for points). Five of the figure's 14 markers occluded per frame is a third of the body: occlusion is
+        // what costs accuracy here.
         ("clean", CorruptOptions::default(), 0.999),
-        ("occlusion", soma(5, 0, 0), 0.99),
+        ("occlusion", soma(5, 0, 0), 0.975),
         ("ghosts", soma(0, 3, 0), 0.999),
         ("breaks", soma(0, 0, 50), 0.999),
         ("all", soma(5, 3, 50), 0.955),
@@ -88,7 +90,7 @@ fn each_corruption_alone_and_all_together() {
                 seed: 3,
                 ..soma(5, 3, 50)
             },
-            0.94,
+            0.935,
         ),
         (
             "all, seed 3",

@@ -332,3 +332,26 @@ fn prone_to_run_forearm_names_shifted_at_the_boot_are_put_back() {
         e.scores.accuracy
     );
 }
+
+/// Neighbouring fingertips keep their own names: in the DFKI hand recording under soma + yaw (seed 3) the middle
+/// and ring fingertips, 20–34 mm apart, were swapped on fragment after fragment (accuracy 0.9635: 3558 points
+/// wrongly named). Each tip's distance to its own finger's middle marker is 66 ± 1.5 mm and 60 ± 1.5 mm, to the
+/// other finger's 70 and 72 mm: all inside the pair bounds, told apart only by the calibration's spread.
+#[test]
+fn hand_recording_fingertips_are_not_swapped() {
+    let e = self_calibrated_whole_with(
+        "hand_embodiment-dfki--test__data__recording.tsv",
+        CorruptOptions {
+            protocol: Protocol::Soma,
+            rotate: Rotate::Yaw,
+            seed: 3,
+            ..Default::default()
+        },
+    );
+    // Measured 0.9929: 628 wrong.
+    assert!(
+        e.scores.accuracy >= 0.985,
+        "accuracy {:.4}",
+        e.scores.accuracy
+    );
+}

@@ -58,6 +58,9 @@ pub struct BodyModel {
     /// Dense `n × n` bounds on each pair's distance (`lo`, `hi`, millimetres; NaN when the template has no
     /// statistics for the pair), from the calibration's min and max widened by 5 mm + 10 %.
     pub bounds: Vec<(f64, f64)>,
+    /// Dense `n × n` mean and standard deviation of each pair's distance in the calibration (millimetres; NaN
+    /// when the template has no statistics for the pair).
+    pub spread: Vec<(f64, f64)>,
     /// The rotation grid of the global search, as rotations of the centred template.
     grid: Vec<Rotation3<f64>>,
     /// The markers the global search scores rotations on: up to [`COARSE_MARKERS`], spread over the body
@@ -165,8 +168,11 @@ impl BodyModel {
         ranges.sort_by(f64::total_cmp);
         let dynamic = ranges.get(ranges.len() / 2).is_some_and(|&r| r > 10.0);
         let mut bounds = vec![(f64::NAN, f64::NAN); n * n];
+        let mut spread = vec![(f64::NAN, f64::NAN); n * n];
         for d in &template.distances {
             if let (Some(a), Some(b)) = (template.index_of(&d.a), template.index_of(&d.b)) {
+                spread[a * n + b] = (d.mean_mm, d.sd_mm);
+                spread[b * n + a] = (d.mean_mm, d.sd_mm);
                 let widen = 5.0 + 0.1 * d.mean_mm;
                 let (lo, hi) = (
                     d.min_mm.min(d.mean_mm) - widen,
@@ -188,6 +194,7 @@ impl BodyModel {
             segment_of,
             anchors,
             bounds,
+            spread,
             grid,
             coarse,
             dynamic,

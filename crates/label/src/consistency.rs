@@ -248,8 +248,17 @@ struct Pair {
     lo: f64,
     hi: f64,
     slack: f64,
+    /// The calibration's mean and standard deviation of the pair's distance (NaN for a standing template).
+    mean: f64,
+    sd: f64,
     weight: f64,
 }
+
+/// A pair check in a template from motion scores nothing beyond this many standard deviations of the pair's
+/// calibrated distance, plus [`SPREAD_MM`] for a template from another session (markers put back a few millimetres
+/// off). 2 and 5 mm: from 2–3 and 2–12 mm, the best mean over seeds 1–3 of `swarmlabel eval` soma + yaw and so3.
+const SPREAD_SDS: f64 = 2.0;
+const SPREAD_MM: f64 = 5.0;
 
 /// Improves the fragment names in place (see the module docs). Returns how many moves were made.
 pub fn improve(
@@ -291,6 +300,8 @@ pub fn improve(
                             lo: p.mean_mm - p.tol_mm,
                             hi: p.mean_mm + p.tol_mm,
                             slack: p.tol_mm,
+                            mean: f64::NAN,
+                            sd: f64::NAN,
                             weight: 1.0,
                         }
                     })
@@ -298,12 +309,16 @@ pub fn improve(
             }
             neighbours[i]
                 .iter()
-                .map(|&(k, mean, _)| {
+                .map(|&(k, _, _)| {
                     let (lo, hi) = model.bounds[i * n + k];
+                    // Bounds and spread come from the same calibrated pair, so both are known here.
+                    let (mean, sd) = model.spread[i * n + k];
                     Pair {
                         other: k,
                         lo,
                         hi,
+                        mean,
+                        sd,
                         slack: 5.0 + 0.1 * mean,
                         weight: 1.0 / (1.0 + (hi - lo) / 50.0),
                     }
@@ -352,16 +367,23 @@ pub fn improve(
         }
         (s, top)
     };
-    // In a template from motion a pair's bounds are the range its distance took, so a distance near their middle
-    // says more than one at their edge: inside, a check scores from its full weight at the middle down to nothing
-    // at the edge. Without this, markers a few centimetres apart (fingertips, a forefoot's three) fit each
-    // other's names as well as their own. A standing template's bounds are one pose plus a tolerance: there every
-    // distance inside them counts in full.
+    // In a template from motion a pair's bounds are the range its distance took, so a distance near its usual value
+    // says more than one at their edge: inside the bounds, a check scores from its full weight at the calibration's
+    // mean down to nothing SPREAD_SDS standard deviations + SPREAD_MM away (at the bounds' edge when the template
+    // has no spread for the pair), and stays at nothing out to the bounds. Without this, markers a few centimetres
+    // apart (fingertips, a forefoot's three) fit each other's names nearly as well as their own: the hand of
+    // recording.tsv has a middle fingertip 66 ± 1.5 mm from its middle phalanx, 70 mm from the ring finger's,
+    // both well inside bounds widened by 5 mm + 10 %. A standing template's bounds are one pose plus a tolerance:
+    // there every distance inside them counts in full.
     let grade = if model.dynamic { 1.0 } else { 0.0 };
     let pair_score = |p: &Pair, d: f64| -> f64 {
         let excess = (p.lo - d).max(d - p.hi);
         if excess <= 0.0 {
-            let t = (d - 0.5 * (p.lo + p.hi)) / (0.5 * (p.hi - p.lo)).max(1e-9);
+            let t = if p.sd.is_finite() {
+                ((d - p.mean) / (SPREAD_SDS * p.sd + SPREAD_MM)).clamp(-1.0, 1.0)
+            } else {
+                (d - 0.5 * (p.lo + p.hi)) / (0.5 * (p.hi - p.lo)).max(1e-9)
+            };
             p.weight * (1.0 - grade * t * t)
         } else {
             -p.weight * (1.0 + excess / p.slack).min(3.0)
