@@ -259,6 +259,10 @@ struct Pair {
 /// off). 2 and 5 mm: from 2–3 and 2–12 mm, the best mean over seeds 1–3 of `swarmlabel eval` soma + yaw and so3.
 const SPREAD_SDS: f64 = 2.0;
 const SPREAD_MM: f64 = 5.0;
+/// A pair's spread is trusted when the median of its distance over at least this many sampled frames of the trial
+/// is within one standard deviation plus [`TRUST_MM`] of the calibrated mean.
+const TRUST_SAMPLES: usize = 5;
+const TRUST_MM: f64 = 5.0;
 
 /// Improves the fragment names in place (see the module docs). Returns how many moves were made.
 pub fn improve(
@@ -286,7 +290,7 @@ pub fn improve(
         .map(|g| frag_obs[g].len() as f64 / samples[g].len().max(1) as f64)
         .collect();
     let neighbours = model.neighbour_pairs();
-    let near: Vec<Vec<Pair>> = (0..n)
+    let mut near: Vec<Vec<Pair>> = (0..n)
         .map(|i| {
             if !model.dynamic {
                 // A standing template's bounds are one pose's: only the rigid pairs of each marker's group, with
@@ -336,6 +340,35 @@ pub fn improve(
         }
     }
     let frag = |k: usize| obs.fragment[k] as usize;
+    // The calibration's spread is trusted for a pair only where the trial, as named so far, agrees with its mean: a
+    // template from another session (markers put back elsewhere, another subject's proportions) has pairs whose
+    // distances sit off the calibrated mean, and grading them sharply turns noise into evidence.
+    if model.dynamic {
+        let step = (frames / 100).max(1);
+        let mut d: Vec<f64> = Vec::new();
+        for i in 0..n {
+            for p in near[i].iter_mut() {
+                if !p.sd.is_finite() {
+                    continue;
+                }
+                d.clear();
+                for f in (0..frames).step_by(step) {
+                    let (a, b) = (holder[f * n + i], holder[f * n + p.other]);
+                    if a != NONE && b != NONE {
+                        d.push((obs.points[a] - obs.points[b]).norm());
+                    }
+                }
+                let trusted = d.len() >= TRUST_SAMPLES && {
+                    let mid = d.len() / 2;
+                    let m = *d.select_nth_unstable_by(mid, f64::total_cmp).1;
+                    (m - p.mean).abs() <= p.sd + TRUST_MM
+                };
+                if !trusted {
+                    p.sd = f64::NAN;
+                }
+            }
+        }
+    }
     let tetra = if opts.chirality > 0.0 {
         tetrahedra(model)
     } else {
@@ -369,12 +402,12 @@ pub fn improve(
     };
     // In a template from motion a pair's bounds are the range its distance took, so a distance near its usual value
     // says more than one at their edge: inside the bounds, a check scores from its full weight at the calibration's
-    // mean down to nothing SPREAD_SDS standard deviations + SPREAD_MM away (at the bounds' edge when the template
-    // has no spread for the pair), and stays at nothing out to the bounds. Without this, markers a few centimetres
-    // apart (fingertips, a forefoot's three) fit each other's names nearly as well as their own: the hand of
-    // recording.tsv has a middle fingertip 66 ± 1.5 mm from its middle phalanx, 70 mm from the ring finger's,
-    // both well inside bounds widened by 5 mm + 10 %. A standing template's bounds are one pose plus a tolerance:
-    // there every distance inside them counts in full.
+    // mean down to nothing SPREAD_SDS standard deviations + SPREAD_MM away, and stays at nothing out to the bounds;
+    // where the template has no spread for the pair, or the trial does not bear it out, from the bounds' middle to
+    // their edge. Without this, markers a few centimetres apart (fingertips, a forefoot's three) fit each other's
+    // names nearly as well as their own: the hand of recording.tsv has a middle fingertip 66 ± 1.5 mm from its
+    // middle phalanx, 70 mm from the ring finger's, both well inside bounds widened by 5 mm + 10 %. A standing
+    // template's bounds are one pose plus a tolerance: there every distance inside them counts in full.
     let grade = if model.dynamic { 1.0 } else { 0.0 };
     let pair_score = |p: &Pair, d: f64| -> f64 {
         let excess = (p.lo - d).max(d - p.hi);
