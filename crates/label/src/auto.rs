@@ -234,6 +234,14 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
             &prior,
             options.prior_weight,
         );
+        // No frame could be booted: the template does not fit this trial (another subject, another marker set),
+        // so what it says about the input's own labels is worth less than the labels. They are kept as they are,
+        // and the repairs below, which trust the template, are skipped.
+        if tracked.boot_frame.is_none() {
+            frag_names = prior;
+        }
+    }
+    if tracked.boot_frame.is_some() && !frag_names.is_empty() {
         // The template's rigid pairs, as this trial shows them.
         let refined = options
             .loose_pairs
@@ -256,6 +264,8 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
         {
             crate::tracking::name_leftovers(model, &obs, &mut frag_names, &options.leftovers);
         }
+    }
+    if !frag_names.is_empty() {
         for f in 0..frames {
             for k in obs.frame(f) {
                 let g = obs.fragment[k];

@@ -230,8 +230,13 @@ impl Report {
             None => {
                 let _ = writeln!(
                     s,
-                    "no frame could be booted ({} tried): nothing labelled",
-                    self.boot_attempts
+                    "no frame could be booted ({} tried): {}",
+                    self.boot_attempts,
+                    if self.labelled_fraction > 0.0 {
+                        "the template does not fit this trial; the labels it had are kept as they were"
+                    } else {
+                        "nothing labelled"
+                    }
                 );
             }
         }

@@ -269,3 +269,43 @@ fn eval_refuses_a_bad_seed_list_as_a_usage_error() {
         assert!(stdout(&o).is_empty(), "{seeds}: {}", stdout(&o));
     }
 }
+
+/// A template that fits no frame of a labelled trial (another subject's: BTK's PiG calibration is a taller person
+/// than its motion trial) leaves the trial's own labels as they were, and says why. Before, the repair passes
+/// trusted the template anyway and changed 20 of the lab's right labels.
+#[test]
+fn a_template_that_fits_no_frame_keeps_the_input_labels() {
+    let dir = tempfile::tempdir().unwrap();
+    let template = dir.path().join("other.toml");
+    let calibration =
+        fixtures::trial("BTKData--Input__C3DSamples__PiG__PiG_Calibration-FlatFoot-Hole.c3d");
+    let motion = fixtures::trial("BTKData--Input__C3DSamples__PiG__PiG_Motion-FlatFoot-Full.c3d");
+    assert!(
+        swarmlabel(&["calibrate", s(&calibration), "-o", s(&template)])
+            .status
+            .success()
+    );
+    let out = dir.path().join("out.c3d");
+    let o = swarmlabel(&[
+        "label",
+        s(&motion),
+        "-o",
+        s(&out),
+        "--template",
+        s(&template),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the template does not fit this trial"),
+        "{}",
+        stderr(&o)
+    );
+    let before = mocap_io::load(&motion).unwrap().trial;
+    let after = mocap_io::load(&out).unwrap().trial;
+    for (t, name) in before.labels.iter().enumerate() {
+        let u = after.labels.iter().position(|l| l == name).unwrap();
+        for f in 0..before.frames() {
+            assert_eq!(before.get(f, t), after.get(f, u), "{name} at frame {f}");
+        }
+    }
+}
