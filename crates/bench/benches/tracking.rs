@@ -6,6 +6,8 @@
 //! - `label_soma_points_34`: the same as per-frame points in random order.
 //! - `label_soma_42`: dataWithNaNsWithSpaces (42 markers, 427 frames at 100 Hz), the same way: a shorter trial,
 //!   where the boots' fixed cost weighs more per frame.
+//! - `label_soma_39`: the tennis serve (39 markers, 1092 frames), the same way: the long trial closest to the
+//!   ~41-marker set of the speed target.
 //! - `boot_34`, `boot_62`: one boot (global rotation search, articulation, verification) of a frame of walking5
 //!   and of PronetoRun01 (62 markers), turned by an arbitrary rotation.
 
@@ -73,6 +75,15 @@ fn label_soma_points_34(bencher: Bencher) {
 fn label_soma_42(bencher: Bencher) {
     label_soma(
         "opensim-core--OpenSim__Common__Test__dataWithNaNsWithSpaces.trc",
+        InputForm::Tracklets,
+        bencher,
+    );
+}
+
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn label_soma_39(bencher: Bencher) {
+    label_soma(
+        "kineticstoolkit--data__kinematics_tennis_serve.c3d",
         InputForm::Tracklets,
         bencher,
     );
