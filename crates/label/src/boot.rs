@@ -383,6 +383,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
         }
     }
     let mut assigner = Assigner::new();
+    let spacing = Spacing::new(points);
     let mut best: Option<Boot> = None;
     for r in chosen {
         let init = Isometry3::from_parts(
@@ -390,7 +391,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
             UnitQuaternion::from_rotation_matrix(&r),
         );
         let global = trimmed_icp(&model.reference, points, &cloud, init);
-        let candidate = refine_and_verify(model, points, global, options, &mut assigner);
+        let candidate = refine_and_verify(model, points, &spacing, global, options, &mut assigner);
         let better = match &best {
             None => true,
             Some(b) => candidate.score < b.score,
@@ -406,13 +407,14 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
 pub fn refine_and_verify(
     model: &BodyModel,
     points: &[Point3<f64>],
+    spacing: &Spacing,
     global: Isometry3<f64>,
     options: &BootOptions,
     assigner: &mut Assigner,
 ) -> Boot {
     let n = model.len();
     let m = points.len();
-    let pred = articulate(model, points, &global, None, None);
+    let pred = articulate(model, points, Some(spacing), &global, None, None);
     let mut cost = vec![0.0; n * m];
     for i in 0..n {
         for j in 0..m {
@@ -495,10 +497,12 @@ pub fn refine_and_verify(
 /// global fit refined by ICP on the segment alone, and (c) every placement of the segment's anchor triangle on three
 /// points with the same pair distances (pose-free, so a limb posed unlike the template is still found), scored by
 /// the capped fit of all the segment's markers plus a mild preference for staying near the global fit.
-/// Markers of no segment follow the global fit. `used` marks points that are already taken.
+/// Markers of no segment follow the global fit. `used` marks points that are already taken. `spacing`, when
+/// given, holds the points' pairwise distances (see [`Spacing`]); without it they are computed as needed.
 pub fn articulate(
     model: &BodyModel,
     points: &[Point3<f64>],
+    spacing: Option<&Spacing>,
     global: &Isometry3<f64>,
     used: Option<&[bool]>,
     wanted: Option<&[bool]>,
@@ -511,6 +515,10 @@ pub fn articulate(
         return pred;
     }
     const CAP: f64 = 30.0;
+    let dist = |p: usize, q: usize| match spacing {
+        Some(s) => s.get(p, q),
+        None => (points[q] - points[p]).norm(),
+    };
     // Capped fit of a segment's markers to the points near it; stops as soon as it exceeds `limit`.
     let fit_within = |seg: &[usize], t: &Isometry3<f64>, near: &[usize], limit: f64| -> f64 {
         let mut total = 0.0;
@@ -566,14 +574,14 @@ pub fn articulate(
             let mut budget = 400usize;
             for &p in &near {
                 for &q in &near {
-                    if p == q || ((points[q] - points[p]).norm() - dab).abs() > tol(dab) {
+                    if p == q || (dist(p, q) - dab).abs() > tol(dab) {
                         continue;
                     }
                     for &r in &near {
                         if r == p
                             || r == q
-                            || ((points[r] - points[p]).norm() - dac).abs() > tol(dac)
-                            || ((points[r] - points[q]).norm() - dbc).abs() > tol(dbc)
+                            || (dist(p, r) - dac).abs() > tol(dac)
+                            || (dist(q, r) - dbc).abs() > tol(dbc)
                         {
                             continue;
                         }
@@ -608,6 +616,36 @@ pub fn articulate(
     pred
 }
 
+/// The pairwise distances of one frame's points, `m × m`. The anchor search of [`articulate`] tests the distance
+/// of every pair of points near a segment against the anchor triangle's sides, for every segment and every
+/// candidate rotation of a boot: over the same frame, so the square roots are taken once here instead of tens of
+/// thousands of times (they were the largest part of a boot's articulation). Each entry is exactly
+/// `(points[b] - points[a]).norm()`, so the search is unchanged to the bit.
+pub struct Spacing {
+    m: usize,
+    d: Vec<f64>,
+}
+
+impl Spacing {
+    pub fn new(points: &[Point3<f64>]) -> Spacing {
+        let m = points.len();
+        let mut d = vec![0.0; m * m];
+        for a in 0..m {
+            for b in a + 1..m {
+                // Negating a difference is exact and squares drop the sign: one root serves both orders.
+                let v = (points[b] - points[a]).norm();
+                d[a * m + b] = v;
+                d[b * m + a] = v;
+            }
+        }
+        Spacing { m, d }
+    }
+
+    fn get(&self, a: usize, b: usize) -> f64 {
+        self.d[a * self.m + b]
+    }
+}
+
 /// Finds markers missing from a partial labelling of one frame: the markers assigned so far give a global fit,
 /// [`articulate`] searches the segments that lack markers among the free points, and the missing markers are
 /// assigned optimally within `gate_mm`; each must agree with its group's pair distances. Returns how many were
@@ -638,7 +676,7 @@ pub fn recover(
     };
     // Segments are fitted to all points (their markers already named are the best evidence of where they are);
     // only the free points are then assigned.
-    let pred = articulate(model, points, &global, None, Some(&missing));
+    let pred = articulate(model, points, None, &global, None, Some(&missing));
     let rows: Vec<usize> = (0..n).filter(|&i| missing[i]).collect();
     let mut cost = vec![f64::INFINITY; rows.len() * free.len()];
     for (a, &i) in rows.iter().enumerate() {
