@@ -511,11 +511,21 @@ impl State<'_> {
         }
         self.cost.clear();
         self.cost.resize(nr * nc, f64::INFINITY);
+        let bonus = self.opts.fragment_bonus.max(1e-3);
         for (a, &i) in self.rows.iter().enumerate() {
             let (p, g) = (self.preds[a], self.gate[a]);
+            let lim = g / bonus;
+            // Nearly every pair lies far outside the gate: rule those out on the squared distance, and take the
+            // root (the cost) only for the rest. The margin is far above rounding, so a pair whose rounded root
+            // is under `lim` is never ruled out, and the exact test below decides as before.
+            let lim2 = lim * lim * (1.0 + 1e-9);
             for (b, &k) in self.cols.iter().enumerate() {
-                let d = (self.obs.points[k] - p).norm();
-                if d < g / self.opts.fragment_bonus.max(1e-3) {
+                let d2 = (self.obs.points[k] - p).norm_squared();
+                if d2 > lim2 {
+                    continue;
+                }
+                let d = d2.sqrt();
+                if d < lim {
                     self.cost[a * nc + b] = self.fragment_cost(i, k, d, g);
                 }
             }
