@@ -334,7 +334,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
         return None;
     }
     let data_centre = median_point(points)?;
-    let cloud = Cloud::new(points);
+    let coarse_cloud = CoarseCloud::new(points);
     let centred: Vec<Vector3<f64>> = model
         .coarse
         .iter()
@@ -354,7 +354,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
         let mut s = 0.0;
         for q in &centred {
             let x = data_centre + r * q;
-            s += cloud.nearest2(&x).min(cap2);
+            s += coarse_cloud.nearest2(&x).min(cap2);
             if s > limit {
                 break;
             }
@@ -384,6 +384,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     }
     let mut assigner = Assigner::new();
     let spacing = Spacing::new(points);
+    let cloud = Cloud::new(points.iter().copied());
     let mut best: Option<Boot> = None;
     for r in chosen {
         let init = Isometry3::from_parts(
@@ -519,16 +520,15 @@ pub fn articulate(
         Some(s) => s.get(p, q),
         None => (points[q] - points[p]).norm(),
     };
+    // The segment fits below ask for nearest points thousands of times per call: over lane-wise clouds.
+    let free_cloud = Cloud::new(free.iter().map(|&j| points[j]));
+    let mut near_cloud = Cloud::new([]);
     // Capped fit of a segment's markers to the points near it; stops as soon as it exceeds `limit`.
-    let fit_within = |seg: &[usize], t: &Isometry3<f64>, near: &[usize], limit: f64| -> f64 {
+    let fit_within = |seg: &[usize], t: &Isometry3<f64>, near: &Cloud, limit: f64| -> f64 {
         let mut total = 0.0;
         for &i in seg {
             let x = t * model.reference[i];
-            total += near
-                .iter()
-                .map(|&j| (points[j] - x).norm_squared())
-                .fold(f64::INFINITY, f64::min)
-                .min(CAP * CAP);
+            total += near.nearest_d2(&x).min(CAP * CAP);
             if total > limit {
                 return total;
             }
@@ -559,9 +559,11 @@ pub fn articulate(
         if near.len() < 3 {
             continue;
         }
-        let fit = |seg: &[usize], t: &Isometry3<f64>| fit_within(seg, t, &near, f64::INFINITY);
+        near_cloud.refill(near.iter().map(|&j| points[j]));
+        let near_cloud = &near_cloud;
+        let fit = |seg: &[usize], t: &Isometry3<f64>| fit_within(seg, t, near_cloud, f64::INFINITY);
         let mut best = (fit(seg, global), *global);
-        let icp = segment_icp(model, seg, points, &free, *global);
+        let icp = segment_icp(model, seg, points, &free, &free_cloud, *global);
         let c = fit(seg, &icp) + prior(&icp);
         if c < best.0 {
             best = (c, icp);
@@ -594,7 +596,7 @@ pub fn articulate(
                             if pr >= best.0 {
                                 continue;
                             }
-                            let c = fit_within(seg, &t, &near, best.0 - pr) + pr;
+                            let c = fit_within(seg, &t, near_cloud, best.0 - pr) + pr;
                             if c < best.0 {
                                 best = (c, t);
                             }
@@ -603,7 +605,7 @@ pub fn articulate(
                 }
             }
         }
-        let t = segment_icp(model, seg, points, &free, best.1);
+        let t = segment_icp(model, seg, points, &free, &free_cloud, best.1);
         let t = if fit(seg, &t) <= fit(seg, &best.1) {
             t
         } else {
@@ -795,29 +797,27 @@ pub fn grow(
     grown
 }
 
-/// A few ICP steps of one segment alone.
+/// A few ICP steps of one segment alone, pairing each marker with its nearest point among `free` (whose
+/// [`Cloud`] is `cloud`).
 fn segment_icp(
     model: &BodyModel,
     seg: &[usize],
     points: &[Point3<f64>],
     free: &[usize],
+    cloud: &Cloud,
     mut t: Isometry3<f64>,
 ) -> Isometry3<f64> {
+    let mut src = Vec::with_capacity(seg.len());
+    let mut dst = Vec::with_capacity(seg.len());
     for cut in [60.0, 40.0, 25.0] {
-        let mut src = Vec::with_capacity(seg.len());
-        let mut dst = Vec::with_capacity(seg.len());
+        src.clear();
+        dst.clear();
         for &i in seg {
             let x = t * model.reference[i];
-            let (j, d2) = free
-                .iter()
-                .map(|&j| (j, (points[j] - x).norm_squared()))
-                .fold(
-                    (usize::MAX, f64::INFINITY),
-                    |a, b| if b.1 < a.1 { b } else { a },
-                );
-            if j != usize::MAX && d2 < cut * cut {
+            let (c, d2) = cloud.nearest(&x);
+            if d2 < cut * cut {
                 src.push(model.reference[i]);
-                dst.push(points[j]);
+                dst.push(points[free[c]]);
             }
         }
         match kabsch(&src, &dst) {
@@ -898,71 +898,54 @@ pub fn median_point(points: &[Point3<f64>]) -> Option<Point3<f64>> {
     Some(Point3::from(c))
 }
 
-/// A frame's points coordinate by coordinate, for the boot's coarse search: it asks for the nearest point tens
-/// of thousands of times per boot, and over separate coordinate arrays with independent running minima the
-/// compiler keeps several distances in flight in vector registers (`Point3` by `Point3` with `f64::min`, whose
-/// NaN rule blocks that, it was the largest single cost of a boot). The coarse search ranks rotations on
-/// distances capped at 120 mm, for which single precision (coordinates to a micrometre at 10 m) is plenty and
-/// fits twice as many lanes; the ICP's nearest point stays in double precision.
+/// A set of points coordinate by coordinate, for nearest-point queries asked thousands of times over the same
+/// points (the boot's ICP, the articulation's segment fits). Over separate coordinate arrays with independent
+/// running minima the compiler keeps several distances in flight in vector registers (`Point3` by `Point3` with
+/// `f64::min`, whose NaN rule blocks that, was the largest single cost of a boot). Each squared distance is
+/// computed as `(p - q).norm_squared()` does, `(dx² + dy²) + dz²`, and a minimum does not depend on the order it
+/// is taken in, so the answers are those of a plain scan to the bit.
 struct Cloud {
     x: Vec<f64>,
     y: Vec<f64>,
     z: Vec<f64>,
-    x32: Vec<f32>,
-    y32: Vec<f32>,
-    z32: Vec<f32>,
 }
 
-/// Lanes of [`Cloud::nearest`]'s running minima.
+/// Lanes of [`Cloud`]'s running minima.
 const LANES: usize = 4;
-/// Lanes of [`Cloud::nearest2`]'s single-precision running minima.
+/// Lanes of [`CoarseCloud::nearest2`]'s single-precision running minima.
 const LANES32: usize = 8;
 
 impl Cloud {
-    fn new(points: &[Point3<f64>]) -> Cloud {
-        // Padded to whole lanes with points too far away to ever be the nearest.
-        let len = points.len().div_ceil(LANES) * LANES;
-        let far = |v: Option<f64>| v.unwrap_or(1e150);
-        let coord = |c: usize| (0..len).map(|j| far(points.get(j).map(|p| p[c]))).collect();
-        let len32 = points.len().div_ceil(LANES32) * LANES32;
-        let coord32 = |c: usize| {
-            (0..len32)
-                .map(|j| points.get(j).map_or(1e18, |p| p[c] as f32))
-                .collect()
+    fn new(points: impl IntoIterator<Item = Point3<f64>>) -> Cloud {
+        let mut c = Cloud {
+            x: Vec::new(),
+            y: Vec::new(),
+            z: Vec::new(),
         };
-        Cloud {
-            x: coord(0),
-            y: coord(1),
-            z: coord(2),
-            x32: coord32(0),
-            y32: coord32(1),
-            z32: coord32(2),
+        c.refill(points);
+        c
+    }
+
+    /// Replaces the points, keeping the buffers.
+    fn refill(&mut self, points: impl IntoIterator<Item = Point3<f64>>) {
+        self.x.clear();
+        self.y.clear();
+        self.z.clear();
+        for p in points {
+            self.x.push(p.x);
+            self.y.push(p.y);
+            self.z.push(p.z);
+        }
+        // Padded to whole lanes with points too far away to ever be the nearest.
+        while !self.x.len().is_multiple_of(LANES) {
+            self.x.push(1e150);
+            self.y.push(1e150);
+            self.z.push(1e150);
         }
     }
 
-    /// Squared distance from `q` to the nearest point, in single precision.
-    fn nearest2(&self, q: &Point3<f64>) -> f64 {
-        let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
-        let mut best = [f32::INFINITY; LANES32];
-        for ((xs, ys), zs) in self
-            .x32
-            .chunks_exact(LANES32)
-            .zip(self.y32.chunks_exact(LANES32))
-            .zip(self.z32.chunks_exact(LANES32))
-        {
-            for l in 0..LANES32 {
-                let (dx, dy, dz) = (xs[l] - qx, ys[l] - qy, zs[l] - qz);
-                let d = dx * dx + dy * dy + dz * dz;
-                best[l] = if d < best[l] { d } else { best[l] };
-            }
-        }
-        f64::from(
-            best.into_iter()
-                .fold(f32::INFINITY, |a, b| if b < a { b } else { a }),
-        )
-    }
-
-    /// Index of the nearest point to `q` (the first of equals) and its squared distance.
+    /// Index of the nearest point to `q` (the first of equals) and its squared distance; `(0, ∞)` when there is
+    /// none nearer than infinity.
     fn nearest(&self, q: &Point3<f64>) -> (usize, f64) {
         let mut best = [f64::INFINITY; LANES];
         let mut at = [0usize; LANES];
@@ -989,6 +972,77 @@ impl Cloud {
             }
         }
         out
+    }
+
+    /// Squared distance from `q` to the nearest point (∞ for none), without the index.
+    fn nearest_d2(&self, q: &Point3<f64>) -> f64 {
+        let mut best = [f64::INFINITY; LANES];
+        for ((xs, ys), zs) in self
+            .x
+            .chunks_exact(LANES)
+            .zip(self.y.chunks_exact(LANES))
+            .zip(self.z.chunks_exact(LANES))
+        {
+            for l in 0..LANES {
+                let (dx, dy, dz) = (xs[l] - q.x, ys[l] - q.y, zs[l] - q.z);
+                let d = dx * dx + dy * dy + dz * dz;
+                best[l] = if d < best[l] { d } else { best[l] };
+            }
+        }
+        // The lanes never hold a NaN (a NaN distance never replaces a minimum), so any order of comparison gives
+        // the same least value.
+        let a = if best[1] < best[0] { best[1] } else { best[0] };
+        let b = if best[3] < best[2] { best[3] } else { best[2] };
+        if b < a { b } else { a }
+    }
+}
+
+/// A frame's points in single precision, for the boot's coarse search: it ranks rotations on distances capped
+/// at 120 mm, for which single precision (coordinates to a micrometre at 10 m) is plenty and fits twice as many
+/// lanes as [`Cloud`]; the ICP's nearest point stays in double precision.
+struct CoarseCloud {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+}
+
+impl CoarseCloud {
+    fn new(points: &[Point3<f64>]) -> CoarseCloud {
+        // Padded to whole lanes with points too far away to ever be the nearest.
+        let len = points.len().div_ceil(LANES32) * LANES32;
+        let coord = |c: usize| {
+            (0..len)
+                .map(|j| points.get(j).map_or(1e18, |p| p[c] as f32))
+                .collect()
+        };
+        CoarseCloud {
+            x: coord(0),
+            y: coord(1),
+            z: coord(2),
+        }
+    }
+
+    /// Squared distance from `q` to the nearest point, in single precision.
+    fn nearest2(&self, q: &Point3<f64>) -> f64 {
+        let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
+        let mut best = [f32::INFINITY; LANES32];
+        for ((xs, ys), zs) in self
+            .x
+            .chunks_exact(LANES32)
+            .zip(self.y.chunks_exact(LANES32))
+            .zip(self.z.chunks_exact(LANES32))
+        {
+            for l in 0..LANES32 {
+                let (dx, dy, dz) = (xs[l] - qx, ys[l] - qy, zs[l] - qz);
+                let d = dx * dx + dy * dy + dz * dz;
+                best[l] = if d < best[l] { d } else { best[l] };
+            }
+        }
+        // Halving the lanes pairwise instead of folding them one by one: three dependent steps instead of
+        // seven, once per query. The lanes never hold a NaN, so the least value is the same in any order.
+        let min = |a: f32, b: f32| if b < a { b } else { a };
+        let h: [f32; 4] = std::array::from_fn(|l| min(best[l], best[l + 4]));
+        f64::from(min(min(h[0], h[2]), min(h[1], h[3])))
     }
 }
 
