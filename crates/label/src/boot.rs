@@ -1107,6 +1107,48 @@ mod tests {
     }
 
     #[test]
+    fn the_clouds_answer_as_a_plain_scan_does() {
+        // A fixed pseudo-random body-sized cloud and queries in and around it, some far outside.
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for case in 0..40 {
+            let m = 3 + case % 37;
+            let points: Vec<Point3<f64>> = (0..m)
+                .map(|_| Point3::new(600.0 * next(), 400.0 * next(), 900.0 + 1800.0 * next()))
+                .collect();
+            let coarse = CoarseCloud::new(&points);
+            let cloud = Cloud::new(points.iter().copied());
+            let cap2 = 120.0f64 * 120.0;
+            for _ in 0..200 {
+                let q = Point3::new(900.0 * next(), 700.0 * next(), 900.0 + 2600.0 * next());
+                let d2: Vec<f64> = points.iter().map(|p| (p - q).norm_squared()).collect();
+                let (mut at, mut least) = (usize::MAX, f64::INFINITY);
+                for (j, &d) in d2.iter().enumerate() {
+                    if d < least {
+                        (at, least) = (j, d);
+                    }
+                }
+                assert_eq!(cloud.nearest(&q), (at, least));
+                assert_eq!(cloud.nearest_d2(&q), least);
+                let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
+                let scan = points
+                    .iter()
+                    .map(|p| {
+                        let (dx, dy, dz) = (p.x as f32 - qx, p.y as f32 - qy, p.z as f32 - qz);
+                        dx * dx + dy * dy + dz * dz
+                    })
+                    .fold(f32::INFINITY, |a, b| if b < a { b } else { a });
+                assert_eq!(coarse.nearest2(&q).min(cap2), f64::from(scan).min(cap2));
+            }
+        }
+    }
+
+    #[test]
     fn grid_covers_so3_within_25_degrees() {
         let grid = rotation_grid(&Unit::new_normalize(Vector3::z()));
         // Deterministic sample of rotations.
