@@ -31,6 +31,7 @@ pub struct Assigner {
     comp_cols: Vec<Vec<usize>>,
     root_to_comp: Vec<usize>,
     matrix: Vec<f64>,
+    col_deg: Vec<u32>,
 }
 
 /// The optimal gated assignment of `rows` to `cols` (see the module docs). `cost` is row-major `rows × cols`;
@@ -66,27 +67,30 @@ impl Assigner {
         self.parent.clear();
         self.parent.extend(0..n);
         let mut degree_one = true;
-        let mut row_only: Vec<Option<usize>> = vec![None; rows];
-        let mut col_deg = vec![0u32; cols];
+        // Each row's only candidate while it has one, built in `out` itself (the common answer, below).
+        let col_deg = &mut self.col_deg;
+        col_deg.clear();
+        col_deg.resize(cols, 0);
         for i in 0..rows {
             let mut deg = 0;
             for j in 0..cols {
                 if allowed(i, j) {
                     deg += 1;
                     col_deg[j] += 1;
-                    row_only[i] = Some(j);
+                    out[i] = Some(j);
                     union(&mut self.parent, i, rows + j);
                 }
             }
             if deg > 1 {
                 degree_one = false;
-                row_only[i] = None;
+                out[i] = None;
             }
         }
         // Fast path: a row whose single candidate has no other candidate row is trivially matched.
         if degree_one && col_deg.iter().all(|&d| d <= 1) {
-            return row_only;
+            return out;
         }
+        out.iter_mut().for_each(|o| *o = None);
         self.root_to_comp.clear();
         self.root_to_comp.resize(n, usize::MAX);
         let mut ncomp = 0;

@@ -152,6 +152,14 @@ struct State<'a> {
     rows: Vec<usize>,
     cols: Vec<usize>,
     preds: Vec<Point3<f64>>,
+    /// Per-frame scratch, kept across frames so that tracking allocates nothing per frame: each row's
+    /// group-corrected prediction, each marker's residual and row, a frame's positions, a group's point pairs.
+    corrected: Vec<Point3<f64>>,
+    resid: Vec<Option<nalgebra::Vector3<f64>>>,
+    row_of: Vec<usize>,
+    frame_pos: Vec<Option<Point3<f64>>>,
+    src: Vec<Point3<f64>>,
+    dst: Vec<Point3<f64>>,
     reboots: Vec<usize>,
     attempts: usize,
     accepted: usize,
@@ -179,6 +187,12 @@ pub fn track(model: &BodyModel, obs: &Observations, opts: &TrackOptions) -> Trac
         rows: Vec::new(),
         cols: Vec::new(),
         preds: Vec::new(),
+        corrected: Vec::new(),
+        resid: Vec::new(),
+        row_of: Vec::new(),
+        frame_pos: Vec::new(),
+        src: Vec::new(),
+        dst: Vec::new(),
         reboots: Vec::new(),
         attempts: 0,
         accepted: 0,
@@ -376,8 +390,11 @@ impl State<'_> {
         // shift, which can slide a dense cluster (a foot) by one marker. Correct each prediction by the mean
         // residual of its group, and solve again.
         if !pairs.is_empty() {
-            let mut resid: Vec<Option<nalgebra::Vector3<f64>>> = vec![None; n];
-            let mut row_of = vec![usize::MAX; n];
+            let (resid, row_of) = (&mut self.resid, &mut self.row_of);
+            resid.clear();
+            resid.resize(n, None);
+            row_of.clear();
+            row_of.resize(n, usize::MAX);
             for (a, &i) in self.rows.iter().enumerate() {
                 row_of[i] = a;
             }
@@ -385,7 +402,8 @@ impl State<'_> {
                 resid[i] = Some(self.obs.points[k] - self.preds[row_of[i]]);
             }
             let mut worst: f64 = 0.0;
-            let mut corrected = self.preds.clone();
+            self.corrected.clear();
+            self.corrected.extend_from_slice(&self.preds);
             for (a, &i) in self.rows.iter().enumerate() {
                 let (mut sum, mut cnt) = (nalgebra::Vector3::zeros(), 0);
                 for &k in std::iter::once(&i).chain(self.model.groups[i].iter()) {
@@ -397,11 +415,11 @@ impl State<'_> {
                 if cnt > 0 {
                     let c = sum / cnt as f64;
                     worst = worst.max(c.norm());
-                    corrected[a] += c;
+                    self.corrected[a] += c;
                 }
             }
             if worst > 3.0 {
-                self.preds = corrected;
+                std::mem::swap(&mut self.preds, &mut self.corrected);
                 pairs = self.solve();
             }
         }
@@ -439,9 +457,14 @@ impl State<'_> {
                 self.set(f, i, k);
             }
             // New assignments must agree with their group's pair distances.
-            let frame_pos: Vec<Option<Point3<f64>>> = self.pos[f * n..(f + 1) * n].to_vec();
+            // Checked against the frame as it was before any of them is dropped.
+            self.frame_pos.clear();
+            self.frame_pos
+                .extend_from_slice(&self.pos[f * n..(f + 1) * n]);
             for (i, k) in newly {
-                let (checks, fails) = self.model.check_marker(i, &self.obs.points[k], &frame_pos);
+                let (checks, fails) =
+                    self.model
+                        .check_marker(i, &self.obs.points[k], &self.frame_pos);
                 if checks == 0 || fails * 3 > checks {
                     self.labels[k] = None;
                     self.pos[f * n + i] = None;
@@ -541,12 +564,14 @@ impl State<'_> {
     }
 
     /// Where marker `i` should be in frame `f` given its group mates already assigned there, and the gate.
-    fn segment_prediction(&self, f: usize, i: usize) -> Option<(Point3<f64>, f64)> {
+    fn segment_prediction(&mut self, f: usize, i: usize) -> Option<(Point3<f64>, f64)> {
         let n = self.n;
-        let group = &self.model.groups[i];
+        let model = self.model;
+        let group = &model.groups[i];
+        let (src, dst) = (&mut self.src, &mut self.dst);
+        src.clear();
+        dst.clear();
         if let Some(s) = self.last_seen[i] {
-            let mut src = Vec::with_capacity(group.len());
-            let mut dst = Vec::with_capacity(group.len());
             for &k in group {
                 if let (Some(a), Some(b)) = (self.pos[s * n + k], self.pos[f * n + k]) {
                     src.push(a);
@@ -554,29 +579,27 @@ impl State<'_> {
                 }
             }
             let p_then = self.pos[s * n + i]?;
-            if let Some(t) = kabsch(&src, &dst) {
+            if let Some(t) = kabsch(src, dst) {
                 return Some((t * p_then, self.opts.segment_gate_mm));
             }
             if !src.is_empty() {
                 let shift = dst
                     .iter()
-                    .zip(&src)
+                    .zip(src.iter())
                     .fold(nalgebra::Vector3::zeros(), |a, (d, s)| a + (d - s))
                     / src.len() as f64;
                 return Some((p_then + shift, self.opts.segment_gate_mm));
             }
             return None;
         }
-        let mut src = Vec::with_capacity(group.len());
-        let mut dst = Vec::with_capacity(group.len());
         for &k in group {
             if let Some(b) = self.pos[f * n + k] {
-                src.push(self.model.reference[k]);
+                src.push(model.reference[k]);
                 dst.push(b);
             }
         }
-        let t = kabsch(&src, &dst)?;
-        Some((t * self.model.reference[i], self.opts.template_gate_mm))
+        let t = kabsch(src, dst)?;
+        Some((t * model.reference[i], self.opts.template_gate_mm))
     }
 }
 
