@@ -9,7 +9,9 @@
 //! SciPy's `linear_sum_assignment`) from the `lsap` crate, on a rectangular matrix `rows × (cols + rows)`
 //! whose extra columns are the rows' private "no label" options. Before that, the rows and columns are split into
 //! the connected components of the gated graph: in tracking almost every component is a single pair, which is
-//! assigned without building any matrix, so the cubic solver only sees the few contested groups.
+//! assigned without building any matrix, so the cubic solver only sees the few contested groups. Callers that
+//! know their few allowed pairs hand over just those ([`Assigner::assign_pairs`]) instead of a mostly forbidden
+//! matrix.
 //!
 //! ```
 //! use swarmlabel_label::assignment::assign_gated;
@@ -29,9 +31,16 @@ pub struct Assigner {
     parent: Vec<usize>,
     comp_rows: Vec<Vec<usize>>,
     comp_cols: Vec<Vec<usize>>,
+    /// Per contested component, the indices into the pair list of its pairs.
+    comp_pairs: Vec<Vec<usize>>,
     root_to_comp: Vec<usize>,
+    /// Each row's and column's index within its component.
+    local: Vec<usize>,
     matrix: Vec<f64>,
+    allowed: Vec<bool>,
+    row_deg: Vec<u32>,
     col_deg: Vec<u32>,
+    pairs: Vec<(usize, usize, f64)>,
 }
 
 /// The optimal gated assignment of `rows` to `cols` (see the module docs). `cost` is row-major `rows × cols`;
@@ -46,7 +55,6 @@ impl Assigner {
     }
 
     /// As [`assign_gated`], reusing this assigner's buffers.
-    #[allow(clippy::needless_range_loop)] // rows and columns index several arrays at once
     pub fn assign(
         &mut self,
         rows: usize,
@@ -54,40 +62,64 @@ impl Assigner {
         cost: &[f64],
         gate: &[f64],
     ) -> Vec<Option<usize>> {
-        let mut out = vec![None; rows];
         if rows == 0 || cols == 0 || cost.len() < rows * cols || gate.len() < rows {
+            return vec![None; rows];
+        }
+        let mut pairs = std::mem::take(&mut self.pairs);
+        pairs.clear();
+        for i in 0..rows {
+            for j in 0..cols {
+                let c = cost[i * cols + j];
+                if c.is_finite() && c < gate[i] {
+                    pairs.push((i, j, c));
+                }
+            }
+        }
+        let out = self.assign_pairs(rows, cols, &pairs, gate);
+        self.pairs = pairs;
+        out
+    }
+
+    /// As [`Assigner::assign`], given only the allowed pairs as (row, column, cost), in row-major order, each
+    /// with a finite cost under its row's gate; every other pair is forbidden. For callers that know their few
+    /// allowed pairs (tracking: a marker's prediction has one or two points within its gate), this skips building
+    /// and scanning the mostly forbidden `rows × cols` matrix; the answer is the one the matrix would give.
+    #[allow(clippy::needless_range_loop)] // rows and columns index several arrays at once
+    pub fn assign_pairs(
+        &mut self,
+        rows: usize,
+        cols: usize,
+        pairs: &[(usize, usize, f64)],
+        gate: &[f64],
+    ) -> Vec<Option<usize>> {
+        let mut out = vec![None; rows];
+        if rows == 0 || cols == 0 || gate.len() < rows {
             return out;
         }
-        let allowed = |i: usize, j: usize| {
-            let c = cost[i * cols + j];
-            c.is_finite() && c < gate[i]
-        };
         // Union-find over rows (0..rows) and columns (rows..rows+cols).
         let n = rows + cols;
         self.parent.clear();
         self.parent.extend(0..n);
-        let mut degree_one = true;
+        self.row_deg.clear();
+        self.row_deg.resize(rows, 0);
+        self.col_deg.clear();
+        self.col_deg.resize(cols, 0);
         // Each row's only candidate while it has one, built in `out` itself (the common answer, below).
-        let col_deg = &mut self.col_deg;
-        col_deg.clear();
-        col_deg.resize(cols, 0);
+        for &(i, j, _) in pairs {
+            self.row_deg[i] += 1;
+            self.col_deg[j] += 1;
+            out[i] = Some(j);
+            union(&mut self.parent, i, rows + j);
+        }
+        let mut degree_one = true;
         for i in 0..rows {
-            let mut deg = 0;
-            for j in 0..cols {
-                if allowed(i, j) {
-                    deg += 1;
-                    col_deg[j] += 1;
-                    out[i] = Some(j);
-                    union(&mut self.parent, i, rows + j);
-                }
-            }
-            if deg > 1 {
+            if self.row_deg[i] > 1 {
                 degree_one = false;
                 out[i] = None;
             }
         }
         // Fast path: a row whose single candidate has no other candidate row is trivially matched.
-        if degree_one && col_deg.iter().all(|&d| d <= 1) {
+        if degree_one && self.col_deg.iter().all(|&d| d <= 1) {
             return out;
         }
         out.iter_mut().for_each(|o| *o = None);
@@ -101,20 +133,34 @@ impl Assigner {
                 ncomp += 1;
             }
         }
-        for c in self.comp_rows.iter_mut().chain(self.comp_cols.iter_mut()) {
+        for c in self
+            .comp_rows
+            .iter_mut()
+            .chain(self.comp_cols.iter_mut())
+            .chain(self.comp_pairs.iter_mut())
+        {
             c.clear();
         }
         if self.comp_rows.len() < ncomp {
             self.comp_rows.resize(ncomp, Vec::new());
             self.comp_cols.resize(ncomp, Vec::new());
+            self.comp_pairs.resize(ncomp, Vec::new());
         }
+        self.local.clear();
+        self.local.resize(n, 0);
         for i in 0..rows {
             let c = self.root_to_comp[find(&mut self.parent, i)];
+            self.local[i] = self.comp_rows[c].len();
             self.comp_rows[c].push(i);
         }
         for j in 0..cols {
             let c = self.root_to_comp[find(&mut self.parent, rows + j)];
+            self.local[rows + j] = self.comp_cols[c].len();
             self.comp_cols[c].push(j);
+        }
+        for (e, &(i, _, _)) in pairs.iter().enumerate() {
+            let c = self.root_to_comp[find(&mut self.parent, i)];
+            self.comp_pairs[c].push(e);
         }
         for c in 0..ncomp {
             let (cr, cc) = (&self.comp_rows[c], &self.comp_cols[c]);
@@ -129,26 +175,30 @@ impl Assigner {
             let w = k + r;
             self.matrix.clear();
             self.matrix.resize(r * w, FORBIDDEN);
+            self.allowed.clear();
+            self.allowed.resize(r * k, false);
+            for &e in &self.comp_pairs[c] {
+                let (i, j, cost) = pairs[e];
+                let (a, b) = (self.local[i], self.local[rows + j]);
+                self.matrix[a * w + b] = cost;
+                self.allowed[a * k + b] = true;
+            }
             for (a, &i) in cr.iter().enumerate() {
-                for (b, &j) in cc.iter().enumerate() {
-                    if allowed(i, j) {
-                        self.matrix[a * w + b] = cost[i * cols + j];
-                    }
-                }
                 self.matrix[a * w + k + a] = gate[i].min(FORBIDDEN / 2.0);
             }
             match lsap::solve(r, w, &self.matrix, false) {
                 Ok((rs, cs)) => {
                     for (a, b) in rs.into_iter().zip(cs) {
-                        if b < k && allowed(cr[a], cc[b]) {
+                        if b < k && self.allowed[a * k + b] {
                             out[cr[a]] = Some(cc[b]);
                         }
                     }
                 }
                 Err(_) => {
-                    // Only reachable with NaN costs (filtered by `allowed`): fall back to greedy so a frame is
-                    // never lost to a numerical oddity.
-                    greedy(cr, cc, cost, cols, &allowed, &mut out);
+                    // Only reachable with NaN costs (filtered out of the pairs): fall back to greedy so a frame
+                    // is never lost to a numerical oddity.
+                    let mine = self.comp_pairs[c].iter().map(|&e| pairs[e]);
+                    greedy(mine, cols, &mut out);
                 }
             }
         }
@@ -156,22 +206,13 @@ impl Assigner {
     }
 }
 
+/// Cheapest pair first, among `pairs` (allowed ones, row-major; ties keep that order).
 fn greedy(
-    cr: &[usize],
-    cc: &[usize],
-    cost: &[f64],
+    pairs: impl Iterator<Item = (usize, usize, f64)>,
     cols: usize,
-    allowed: &dyn Fn(usize, usize) -> bool,
     out: &mut [Option<usize>],
 ) {
-    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
-    for &i in cr {
-        for &j in cc {
-            if allowed(i, j) {
-                pairs.push((cost[i * cols + j], i, j));
-            }
-        }
-    }
+    let mut pairs: Vec<(f64, usize, usize)> = pairs.map(|(i, j, c)| (c, i, j)).collect();
     pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut used_c = vec![false; cols];
     for (_, i, j) in pairs {

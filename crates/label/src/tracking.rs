@@ -147,7 +147,8 @@ struct State<'a> {
     frag_label: Vec<Option<u32>>,
     last_seen: Vec<Option<usize>>,
     assigner: Assigner,
-    cost: Vec<f64>,
+    /// The allowed (row, column, cost) pairs of a [`State::solve`].
+    allowed: Vec<(usize, usize, f64)>,
     gate: Vec<f64>,
     rows: Vec<usize>,
     cols: Vec<usize>,
@@ -182,7 +183,7 @@ pub fn track(model: &BodyModel, obs: &Observations, opts: &TrackOptions) -> Trac
         frag_label: vec![None; obs.fragments()],
         last_seen: vec![None; n],
         assigner: Assigner::new(),
-        cost: Vec::new(),
+        allowed: Vec::new(),
         gate: Vec::new(),
         rows: Vec::new(),
         cols: Vec::new(),
@@ -532,8 +533,8 @@ impl State<'_> {
         if nr == 0 || nc == 0 {
             return Vec::new();
         }
-        self.cost.clear();
-        self.cost.resize(nr * nc, f64::INFINITY);
+        // Only the allowed pairs, for the assigner: a prediction has one or two points within its gate.
+        self.allowed.clear();
         let bonus = self.opts.fragment_bonus.max(1e-3);
         for (a, &i) in self.rows.iter().enumerate() {
             let (p, g) = (self.preds[a], self.gate[a]);
@@ -549,11 +550,16 @@ impl State<'_> {
                 }
                 let d = d2.sqrt();
                 if d < lim {
-                    self.cost[a * nc + b] = self.fragment_cost(i, k, d, g);
+                    let c = self.fragment_cost(i, k, d, g);
+                    if c.is_finite() && c < g {
+                        self.allowed.push((a, b, c));
+                    }
                 }
             }
         }
-        let assignment = self.assigner.assign(nr, nc, &self.cost, &self.gate);
+        let assignment = self
+            .assigner
+            .assign_pairs(nr, nc, &self.allowed, &self.gate);
         let mut out = Vec::new();
         for (a, col) in assignment.into_iter().enumerate() {
             if let Some(b) = col {
