@@ -383,7 +383,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
         }
     }
     let mut assigner = Assigner::new();
-    let spacing = Spacing::new(points);
+    let spacing = Spacing::new(model, points);
     let cloud = Cloud::new(points.iter().copied());
     let mut best: Option<Boot> = None;
     for r in chosen {
@@ -516,10 +516,7 @@ pub fn articulate(
         return pred;
     }
     const CAP: f64 = 30.0;
-    let dist = |p: usize, q: usize| match spacing {
-        Some(s) => s.get(p, q),
-        None => (points[q] - points[p]).norm(),
-    };
+    let mut is_near: Vec<bool> = Vec::new();
     // The segment fits below ask for nearest points thousands of times per call: over lane-wise clouds.
     let free_cloud = Cloud::new(free.iter().map(|&j| points[j]));
     let mut near_cloud = Cloud::new([]);
@@ -568,37 +565,73 @@ pub fn articulate(
         if c < best.0 {
             best = (c, icp);
         }
-        if let Some([a, b, c3]) = model.anchors[s] {
+        if let Some(([a, b, c3], [dab, dac, dbc])) = anchor_sides(model, s) {
             let (ra, rb, rc) = (model.reference[a], model.reference[b], model.reference[c3]);
-            let (dab, dac, dbc) = ((rb - ra).norm(), (rc - ra).norm(), (rc - rb).norm());
-            let tol = |d: f64| 8.0 + 0.05 * d;
             // A budget of placements keeps dense clouds (100+ points) from taking hundreds of milliseconds.
             let mut budget = 400usize;
-            for &p in &near {
-                for &q in &near {
-                    if p == q || (dist(p, q) - dab).abs() > tol(dab) {
-                        continue;
+            let place = |p: usize, q: usize, r: usize, best: &mut (f64, Isometry3<f64>)| {
+                if let Some(t) = kabsch(&[ra, rb, rc], &[points[p], points[q], points[r]]) {
+                    let pr = prior(&t);
+                    if pr >= best.0 {
+                        return;
                     }
-                    for &r in &near {
-                        if r == p
-                            || r == q
-                            || (dist(p, r) - dac).abs() > tol(dac)
-                            || (dist(q, r) - dbc).abs() > tol(dbc)
-                        {
+                    let c = fit_within(seg, &t, near_cloud, best.0 - pr) + pr;
+                    if c < best.0 {
+                        *best = (c, t);
+                    }
+                }
+            };
+            match spacing {
+                // The same placements in the same order as the scan below, from the frame's lists of point
+                // pairs that fit the triangle's sides (see [`Spacing`]), kept to the points near the segment.
+                Some(sp) => {
+                    is_near.clear();
+                    is_near.resize(points.len(), false);
+                    for &j in &near {
+                        is_near[j] = true;
+                    }
+                    for &(p, q) in &sp.sides[s] {
+                        let (p, q) = (p as usize, q as usize);
+                        if !is_near[p] || !is_near[q] {
                             continue;
                         }
-                        if budget == 0 {
-                            break;
-                        }
-                        budget -= 1;
-                        if let Some(t) = kabsch(&[ra, rb, rc], &[points[p], points[q], points[r]]) {
-                            let pr = prior(&t);
-                            if pr >= best.0 {
+                        for &r in sp.thirds(s, p) {
+                            let r = r as usize;
+                            if !is_near[r]
+                                || r == p
+                                || r == q
+                                || (sp.get(q, r) - dbc).abs() > anchor_tol(dbc)
+                            {
                                 continue;
                             }
-                            let c = fit_within(seg, &t, near_cloud, best.0 - pr) + pr;
-                            if c < best.0 {
-                                best = (c, t);
+                            if budget == 0 {
+                                break;
+                            }
+                            budget -= 1;
+                            place(p, q, r, &mut best);
+                        }
+                    }
+                }
+                None => {
+                    let dist = |p: usize, q: usize| (points[q] - points[p]).norm();
+                    for &p in &near {
+                        for &q in &near {
+                            if p == q || (dist(p, q) - dab).abs() > anchor_tol(dab) {
+                                continue;
+                            }
+                            for &r in &near {
+                                if r == p
+                                    || r == q
+                                    || (dist(p, r) - dac).abs() > anchor_tol(dac)
+                                    || (dist(q, r) - dbc).abs() > anchor_tol(dbc)
+                                {
+                                    continue;
+                                }
+                                if budget == 0 {
+                                    break;
+                                }
+                                budget -= 1;
+                                place(p, q, r, &mut best);
                             }
                         }
                     }
@@ -618,18 +651,40 @@ pub fn articulate(
     pred
 }
 
-/// The pairwise distances of one frame's points, `m × m`. The anchor search of [`articulate`] tests the distance
-/// of every pair of points near a segment against the anchor triangle's sides, for every segment and every
-/// candidate rotation of a boot: over the same frame, so the square roots are taken once here instead of tens of
-/// thousands of times (they were the largest part of a boot's articulation). Each entry is exactly
-/// `(points[b] - points[a]).norm()`, so the search is unchanged to the bit.
+/// A segment's anchor triangle (see [`BodyModel`]) and its sides' lengths |ab|, |ac|, |bc|.
+fn anchor_sides(model: &BodyModel, s: usize) -> Option<([usize; 3], [f64; 3])> {
+    let [a, b, c] = model.anchors[s]?;
+    let (ra, rb, rc) = (model.reference[a], model.reference[b], model.reference[c]);
+    Some((
+        [a, b, c],
+        [(rb - ra).norm(), (rc - ra).norm(), (rc - rb).norm()],
+    ))
+}
+
+/// How far a pair of points may be from an anchor side of length `d` and still be placed on it.
+fn anchor_tol(d: f64) -> f64 {
+    8.0 + 0.05 * d
+}
+
+/// What [`articulate`]'s anchor search asks of one frame's points, for every segment and every candidate rotation
+/// of a boot: the same for all of them, so it is worked out once per boot. The search tries each placement of a
+/// segment's anchor triangle (a, b, c) on three points near the segment whose distances fit its sides; scanning
+/// every pair and triple of points near each segment for each candidate, and taking a root per pair, was the
+/// larger part of a boot's articulation. Here are the pairwise distances (each exactly
+/// `(points[b] - points[a]).norm()`), and per segment the point pairs (p, q) that fit side ab and, for each p, the
+/// points r that fit side ac, both in index order, so the search tries the same placements in the same order.
 pub struct Spacing {
     m: usize,
     d: Vec<f64>,
+    /// Per segment, the (p, q) fitting side ab, in order of p then q (none for a segment without an anchor).
+    sides: Vec<Vec<(u32, u32)>>,
+    /// Per segment, the r fitting side ac from each p: `third[s][third_start[s][p]..third_start[s][p + 1]]`.
+    third: Vec<Vec<u32>>,
+    third_start: Vec<Vec<usize>>,
 }
 
 impl Spacing {
-    pub fn new(points: &[Point3<f64>]) -> Spacing {
+    pub fn new(model: &BodyModel, points: &[Point3<f64>]) -> Spacing {
         let m = points.len();
         let mut d = vec![0.0; m * m];
         for a in 0..m {
@@ -640,11 +695,51 @@ impl Spacing {
                 d[b * m + a] = v;
             }
         }
-        Spacing { m, d }
+        let segments = model.segments.len();
+        let (mut sides, mut third, mut third_start) = (
+            vec![Vec::new(); segments],
+            vec![Vec::new(); segments],
+            vec![Vec::new(); segments],
+        );
+        for s in 0..segments {
+            let Some((_, [dab, dac, _])) = anchor_sides(model, s) else {
+                continue;
+            };
+            // The scan in `articulate` rules out a pair whose miss is over the tolerance; a NaN one it keeps.
+            let fits = |miss: f64, tol: f64| miss <= tol || miss.is_nan();
+            for p in 0..m {
+                for q in 0..m {
+                    if p != q && fits((d[p * m + q] - dab).abs(), anchor_tol(dab)) {
+                        sides[s].push((p as u32, q as u32));
+                    }
+                }
+            }
+            third_start[s].push(0);
+            for p in 0..m {
+                for r in 0..m {
+                    if fits((d[p * m + r] - dac).abs(), anchor_tol(dac)) {
+                        third[s].push(r as u32);
+                    }
+                }
+                third_start[s].push(third[s].len());
+            }
+        }
+        Spacing {
+            m,
+            d,
+            sides,
+            third,
+            third_start,
+        }
     }
 
     fn get(&self, a: usize, b: usize) -> f64 {
         self.d[a * self.m + b]
+    }
+
+    /// The points r fitting segment `s`'s side ac from `p`, in index order.
+    fn thirds(&self, s: usize, p: usize) -> &[u32] {
+        &self.third[s][self.third_start[s][p]..self.third_start[s][p + 1]]
     }
 }
 
