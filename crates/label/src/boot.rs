@@ -60,6 +60,9 @@ pub struct BodyModel {
     pub bounds: Vec<(f64, f64)>,
     /// The rotation grid of the global search, as rotations of the centred template.
     grid: Vec<Rotation3<f64>>,
+    /// Each grid rotation applied to each `coarse` marker's offset from `centre`, rotation-major: the same
+    /// 600 × 24 products for every boot, so they are made once here.
+    grid_coarse: Vec<Vector3<f64>>,
     /// The markers the global search scores rotations on: up to [`COARSE_MARKERS`], spread over the body
     /// (farthest-point order from the marker farthest from the centre).
     coarse: Vec<usize>,
@@ -135,6 +138,10 @@ impl BodyModel {
         }
         let grid = rotation_grid(&up);
         let coarse = spread_subset(&reference, &centre, COARSE_MARKERS);
+        let mut grid_coarse = Vec::with_capacity(grid.len() * coarse.len());
+        for r in &grid {
+            grid_coarse.extend(coarse.iter().map(|&i| r * (reference[i] - centre)));
+        }
         let mut segment_of = vec![None; n];
         let mut segments: Vec<Vec<usize>> = Vec::new();
         for s in &template.segments {
@@ -189,6 +196,7 @@ impl BodyModel {
             anchors,
             bounds,
             grid,
+            grid_coarse,
             coarse,
             dynamic,
         }
@@ -335,11 +343,6 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     }
     let data_centre = median_point(points)?;
     let coarse_cloud = CoarseCloud::new(points);
-    let centred: Vec<Vector3<f64>> = model
-        .coarse
-        .iter()
-        .map(|&i| model.reference[i] - model.centre)
-        .collect();
     // Coarse score: capped squared nearest distance, so that limbs in another pose and missing markers cost a
     // bounded amount instead of dominating; over a spread subset of the markers, which ranks the grid's
     // rotations as well as all of them do at a fraction of the cost.
@@ -350,10 +353,14 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     const KEEP: usize = 64;
     let mut scored: Vec<(f64, usize)> = Vec::with_capacity(KEEP + 1);
     let mut limit = f64::INFINITY;
-    for (k, r) in model.grid.iter().enumerate() {
+    for (k, rotated) in model
+        .grid_coarse
+        .chunks_exact(model.coarse.len().max(1))
+        .enumerate()
+    {
         let mut s = 0.0;
-        for q in &centred {
-            let x = data_centre + r * q;
+        for rq in rotated {
+            let x = data_centre + rq;
             s += coarse_cloud.nearest2(&x).min(cap2);
             if s > limit {
                 break;
