@@ -63,6 +63,9 @@ pub struct BodyModel {
     pub spread: Vec<(f64, f64)>,
     /// The rotation grid of the global search, as rotations of the centred template.
     grid: Vec<Rotation3<f64>>,
+    /// Each grid rotation applied to each `coarse` marker's offset from `centre`, rotation-major: the same
+    /// 600 × 24 products for every boot, so they are made once here.
+    grid_coarse: Vec<Vector3<f64>>,
     /// The markers the global search scores rotations on: up to [`COARSE_MARKERS`], spread over the body
     /// (farthest-point order from the marker farthest from the centre).
     coarse: Vec<usize>,
@@ -138,6 +141,10 @@ impl BodyModel {
         }
         let grid = rotation_grid(&up);
         let coarse = spread_subset(&reference, &centre, COARSE_MARKERS);
+        let mut grid_coarse = Vec::with_capacity(grid.len() * coarse.len());
+        for r in &grid {
+            grid_coarse.extend(coarse.iter().map(|&i| r * (reference[i] - centre)));
+        }
         let mut segment_of = vec![None; n];
         let mut segments: Vec<Vec<usize>> = Vec::new();
         for s in &template.segments {
@@ -196,6 +203,7 @@ impl BodyModel {
             bounds,
             spread,
             grid,
+            grid_coarse,
             coarse,
             dynamic,
         }
@@ -341,12 +349,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
         return None;
     }
     let data_centre = median_point(points)?;
-    let cloud = Cloud::new(points);
-    let centred: Vec<Vector3<f64>> = model
-        .coarse
-        .iter()
-        .map(|&i| model.reference[i] - model.centre)
-        .collect();
+    let coarse_cloud = CoarseCloud::new(points);
     // Coarse score: capped squared nearest distance, so that limbs in another pose and missing markers cost a
     // bounded amount instead of dominating; over a spread subset of the markers, which ranks the grid's
     // rotations as well as all of them do at a fraction of the cost.
@@ -357,11 +360,15 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     const KEEP: usize = 64;
     let mut scored: Vec<(f64, usize)> = Vec::with_capacity(KEEP + 1);
     let mut limit = f64::INFINITY;
-    for (k, r) in model.grid.iter().enumerate() {
+    for (k, rotated) in model
+        .grid_coarse
+        .chunks_exact(model.coarse.len().max(1))
+        .enumerate()
+    {
         let mut s = 0.0;
-        for q in &centred {
-            let x = data_centre + r * q;
-            s += cloud.nearest2(&x).min(cap2);
+        for rq in rotated {
+            let x = data_centre + rq;
+            s += coarse_cloud.nearest2(&x).min(cap2);
             if s > limit {
                 break;
             }
@@ -390,6 +397,8 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
         }
     }
     let mut assigner = Assigner::new();
+    let spacing = Spacing::new(model, points);
+    let cloud = Cloud::new(points.iter().copied());
     let mut best: Option<Boot> = None;
     for r in chosen {
         let init = Isometry3::from_parts(
@@ -397,7 +406,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
             UnitQuaternion::from_rotation_matrix(&r),
         );
         let global = trimmed_icp(&model.reference, points, &cloud, init);
-        let candidate = refine_and_verify(model, points, global, options, &mut assigner);
+        let candidate = refine_and_verify(model, points, &spacing, global, options, &mut assigner);
         let better = match &best {
             None => true,
             Some(b) => candidate.score < b.score,
@@ -413,13 +422,14 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
 pub fn refine_and_verify(
     model: &BodyModel,
     points: &[Point3<f64>],
+    spacing: &Spacing,
     global: Isometry3<f64>,
     options: &BootOptions,
     assigner: &mut Assigner,
 ) -> Boot {
     let n = model.len();
     let m = points.len();
-    let pred = articulate(model, points, &global, None, None);
+    let pred = articulate(model, points, Some(spacing), &global, None, None);
     let mut cost = vec![0.0; n * m];
     for i in 0..n {
         for j in 0..m {
@@ -502,10 +512,12 @@ pub fn refine_and_verify(
 /// global fit refined by ICP on the segment alone, and (c) every placement of the segment's anchor triangle on three
 /// points with the same pair distances (pose-free, so a limb posed unlike the template is still found), scored by
 /// the capped fit of all the segment's markers plus a mild preference for staying near the global fit.
-/// Markers of no segment follow the global fit. `used` marks points that are already taken.
+/// Markers of no segment follow the global fit. `used` marks points that are already taken. `spacing`, when
+/// given, holds the points' pairwise distances (see [`Spacing`]); without it they are computed as needed.
 pub fn articulate(
     model: &BodyModel,
     points: &[Point3<f64>],
+    spacing: Option<&Spacing>,
     global: &Isometry3<f64>,
     used: Option<&[bool]>,
     wanted: Option<&[bool]>,
@@ -518,16 +530,16 @@ pub fn articulate(
         return pred;
     }
     const CAP: f64 = 30.0;
+    let mut is_near: Vec<bool> = Vec::new();
+    // The segment fits below ask for nearest points thousands of times per call: over lane-wise clouds.
+    let free_cloud = Cloud::new(free.iter().map(|&j| points[j]));
+    let mut near_cloud = Cloud::new([]);
     // Capped fit of a segment's markers to the points near it; stops as soon as it exceeds `limit`.
-    let fit_within = |seg: &[usize], t: &Isometry3<f64>, near: &[usize], limit: f64| -> f64 {
+    let fit_within = |seg: &[usize], t: &Isometry3<f64>, near: &Cloud, limit: f64| -> f64 {
         let mut total = 0.0;
         for &i in seg {
             let x = t * model.reference[i];
-            total += near
-                .iter()
-                .map(|&j| (points[j] - x).norm_squared())
-                .fold(f64::INFINITY, f64::min)
-                .min(CAP * CAP);
+            total += near.nearest_d2(&x).min(CAP * CAP);
             if total > limit {
                 return total;
             }
@@ -558,51 +570,89 @@ pub fn articulate(
         if near.len() < 3 {
             continue;
         }
-        let fit = |seg: &[usize], t: &Isometry3<f64>| fit_within(seg, t, &near, f64::INFINITY);
+        near_cloud.refill(near.iter().map(|&j| points[j]));
+        let near_cloud = &near_cloud;
+        let fit = |seg: &[usize], t: &Isometry3<f64>| fit_within(seg, t, near_cloud, f64::INFINITY);
         let mut best = (fit(seg, global), *global);
-        let icp = segment_icp(model, seg, points, &free, *global);
+        let icp = segment_icp(model, seg, points, &free, &free_cloud, *global);
         let c = fit(seg, &icp) + prior(&icp);
         if c < best.0 {
             best = (c, icp);
         }
-        if let Some([a, b, c3]) = model.anchors[s] {
+        if let Some(([a, b, c3], [dab, dac, dbc])) = anchor_sides(model, s) {
             let (ra, rb, rc) = (model.reference[a], model.reference[b], model.reference[c3]);
-            let (dab, dac, dbc) = ((rb - ra).norm(), (rc - ra).norm(), (rc - rb).norm());
-            let tol = |d: f64| 8.0 + 0.05 * d;
             // A budget of placements keeps dense clouds (100+ points) from taking hundreds of milliseconds.
             let mut budget = 400usize;
-            for &p in &near {
-                for &q in &near {
-                    if p == q || ((points[q] - points[p]).norm() - dab).abs() > tol(dab) {
-                        continue;
+            let place = |p: usize, q: usize, r: usize, best: &mut (f64, Isometry3<f64>)| {
+                if let Some(t) = kabsch(&[ra, rb, rc], &[points[p], points[q], points[r]]) {
+                    let pr = prior(&t);
+                    if pr >= best.0 {
+                        return;
                     }
-                    for &r in &near {
-                        if r == p
-                            || r == q
-                            || ((points[r] - points[p]).norm() - dac).abs() > tol(dac)
-                            || ((points[r] - points[q]).norm() - dbc).abs() > tol(dbc)
-                        {
+                    let c = fit_within(seg, &t, near_cloud, best.0 - pr) + pr;
+                    if c < best.0 {
+                        *best = (c, t);
+                    }
+                }
+            };
+            match spacing {
+                // The same placements in the same order as the scan below, from the frame's lists of point
+                // pairs that fit the triangle's sides (see [`Spacing`]), kept to the points near the segment.
+                Some(sp) => {
+                    is_near.clear();
+                    is_near.resize(points.len(), false);
+                    for &j in &near {
+                        is_near[j] = true;
+                    }
+                    for &(p, q) in &sp.sides[s] {
+                        let (p, q) = (p as usize, q as usize);
+                        if !is_near[p] || !is_near[q] {
                             continue;
                         }
-                        if budget == 0 {
-                            break;
-                        }
-                        budget -= 1;
-                        if let Some(t) = kabsch(&[ra, rb, rc], &[points[p], points[q], points[r]]) {
-                            let pr = prior(&t);
-                            if pr >= best.0 {
+                        for &r in sp.thirds(s, p) {
+                            let r = r as usize;
+                            if !is_near[r]
+                                || r == p
+                                || r == q
+                                || (sp.get(q, r) - dbc).abs() > anchor_tol(dbc)
+                            {
                                 continue;
                             }
-                            let c = fit_within(seg, &t, &near, best.0 - pr) + pr;
-                            if c < best.0 {
-                                best = (c, t);
+                            if budget == 0 {
+                                break;
+                            }
+                            budget -= 1;
+                            place(p, q, r, &mut best);
+                        }
+                    }
+                }
+                None => {
+                    let dist = |p: usize, q: usize| (points[q] - points[p]).norm();
+                    for &p in &near {
+                        for &q in &near {
+                            if p == q || (dist(p, q) - dab).abs() > anchor_tol(dab) {
+                                continue;
+                            }
+                            for &r in &near {
+                                if r == p
+                                    || r == q
+                                    || (dist(p, r) - dac).abs() > anchor_tol(dac)
+                                    || (dist(q, r) - dbc).abs() > anchor_tol(dbc)
+                                {
+                                    continue;
+                                }
+                                if budget == 0 {
+                                    break;
+                                }
+                                budget -= 1;
+                                place(p, q, r, &mut best);
                             }
                         }
                     }
                 }
             }
         }
-        let t = segment_icp(model, seg, points, &free, best.1);
+        let t = segment_icp(model, seg, points, &free, &free_cloud, best.1);
         let t = if fit(seg, &t) <= fit(seg, &best.1) {
             t
         } else {
@@ -613,6 +663,98 @@ pub fn articulate(
         }
     }
     pred
+}
+
+/// A segment's anchor triangle (see [`BodyModel`]) and its sides' lengths |ab|, |ac|, |bc|.
+fn anchor_sides(model: &BodyModel, s: usize) -> Option<([usize; 3], [f64; 3])> {
+    let [a, b, c] = model.anchors[s]?;
+    let (ra, rb, rc) = (model.reference[a], model.reference[b], model.reference[c]);
+    Some((
+        [a, b, c],
+        [(rb - ra).norm(), (rc - ra).norm(), (rc - rb).norm()],
+    ))
+}
+
+/// How far a pair of points may be from an anchor side of length `d` and still be placed on it.
+fn anchor_tol(d: f64) -> f64 {
+    8.0 + 0.05 * d
+}
+
+/// What [`articulate`]'s anchor search asks of one frame's points, for every segment and every candidate rotation
+/// of a boot: the same for all of them, so it is worked out once per boot. The search tries each placement of a
+/// segment's anchor triangle (a, b, c) on three points near the segment whose distances fit its sides; scanning
+/// every pair and triple of points near each segment for each candidate, and taking a root per pair, was the
+/// larger part of a boot's articulation. Here are the pairwise distances (each exactly
+/// `(points[b] - points[a]).norm()`), and per segment the point pairs (p, q) that fit side ab and, for each p, the
+/// points r that fit side ac, both in index order, so the search tries the same placements in the same order.
+pub struct Spacing {
+    m: usize,
+    d: Vec<f64>,
+    /// Per segment, the (p, q) fitting side ab, in order of p then q (none for a segment without an anchor).
+    sides: Vec<Vec<(u32, u32)>>,
+    /// Per segment, the r fitting side ac from each p: `third[s][third_start[s][p]..third_start[s][p + 1]]`.
+    third: Vec<Vec<u32>>,
+    third_start: Vec<Vec<usize>>,
+}
+
+impl Spacing {
+    pub fn new(model: &BodyModel, points: &[Point3<f64>]) -> Spacing {
+        let m = points.len();
+        let mut d = vec![0.0; m * m];
+        for a in 0..m {
+            for b in a + 1..m {
+                // Negating a difference is exact and squares drop the sign: one root serves both orders.
+                let v = (points[b] - points[a]).norm();
+                d[a * m + b] = v;
+                d[b * m + a] = v;
+            }
+        }
+        let segments = model.segments.len();
+        let (mut sides, mut third, mut third_start) = (
+            vec![Vec::new(); segments],
+            vec![Vec::new(); segments],
+            vec![Vec::new(); segments],
+        );
+        for s in 0..segments {
+            let Some((_, [dab, dac, _])) = anchor_sides(model, s) else {
+                continue;
+            };
+            // The scan in `articulate` rules out a pair whose miss is over the tolerance; a NaN one it keeps.
+            let fits = |miss: f64, tol: f64| miss <= tol || miss.is_nan();
+            for p in 0..m {
+                for q in 0..m {
+                    if p != q && fits((d[p * m + q] - dab).abs(), anchor_tol(dab)) {
+                        sides[s].push((p as u32, q as u32));
+                    }
+                }
+            }
+            third_start[s].push(0);
+            for p in 0..m {
+                for r in 0..m {
+                    if fits((d[p * m + r] - dac).abs(), anchor_tol(dac)) {
+                        third[s].push(r as u32);
+                    }
+                }
+                third_start[s].push(third[s].len());
+            }
+        }
+        Spacing {
+            m,
+            d,
+            sides,
+            third,
+            third_start,
+        }
+    }
+
+    fn get(&self, a: usize, b: usize) -> f64 {
+        self.d[a * self.m + b]
+    }
+
+    /// The points r fitting segment `s`'s side ac from `p`, in index order.
+    fn thirds(&self, s: usize, p: usize) -> &[u32] {
+        &self.third[s][self.third_start[s][p]..self.third_start[s][p + 1]]
+    }
 }
 
 /// Finds markers missing from a partial labelling of one frame: the markers assigned so far give a global fit,
@@ -645,7 +787,7 @@ pub fn recover(
     };
     // Segments are fitted to all points (their markers already named are the best evidence of where they are);
     // only the free points are then assigned.
-    let pred = articulate(model, points, &global, None, Some(&missing));
+    let pred = articulate(model, points, None, &global, None, Some(&missing));
     let rows: Vec<usize> = (0..n).filter(|&i| missing[i]).collect();
     let mut cost = vec![f64::INFINITY; rows.len() * free.len()];
     for (a, &i) in rows.iter().enumerate() {
@@ -764,29 +906,27 @@ pub fn grow(
     grown
 }
 
-/// A few ICP steps of one segment alone.
+/// A few ICP steps of one segment alone, pairing each marker with its nearest point among `free` (whose
+/// [`Cloud`] is `cloud`).
 fn segment_icp(
     model: &BodyModel,
     seg: &[usize],
     points: &[Point3<f64>],
     free: &[usize],
+    cloud: &Cloud,
     mut t: Isometry3<f64>,
 ) -> Isometry3<f64> {
+    let mut src = Vec::with_capacity(seg.len());
+    let mut dst = Vec::with_capacity(seg.len());
     for cut in [60.0, 40.0, 25.0] {
-        let mut src = Vec::with_capacity(seg.len());
-        let mut dst = Vec::with_capacity(seg.len());
+        src.clear();
+        dst.clear();
         for &i in seg {
             let x = t * model.reference[i];
-            let (j, d2) = free
-                .iter()
-                .map(|&j| (j, (points[j] - x).norm_squared()))
-                .fold(
-                    (usize::MAX, f64::INFINITY),
-                    |a, b| if b.1 < a.1 { b } else { a },
-                );
-            if j != usize::MAX && d2 < cut * cut {
+            let (c, d2) = cloud.nearest(&x);
+            if d2 < cut * cut {
                 src.push(model.reference[i]);
-                dst.push(points[j]);
+                dst.push(points[free[c]]);
             }
         }
         match kabsch(&src, &dst) {
@@ -867,71 +1007,54 @@ pub fn median_point(points: &[Point3<f64>]) -> Option<Point3<f64>> {
     Some(Point3::from(c))
 }
 
-/// A frame's points coordinate by coordinate, for the boot's coarse search: it asks for the nearest point tens
-/// of thousands of times per boot, and over separate coordinate arrays with independent running minima the
-/// compiler keeps several distances in flight in vector registers (`Point3` by `Point3` with `f64::min`, whose
-/// NaN rule blocks that, it was the largest single cost of a boot). The coarse search ranks rotations on
-/// distances capped at 120 mm, for which single precision (coordinates to a micrometre at 10 m) is plenty and
-/// fits twice as many lanes; the ICP's nearest point stays in double precision.
+/// A set of points coordinate by coordinate, for nearest-point queries asked thousands of times over the same
+/// points (the boot's ICP, the articulation's segment fits). Over separate coordinate arrays with independent
+/// running minima the compiler keeps several distances in flight in vector registers (`Point3` by `Point3` with
+/// `f64::min`, whose NaN rule blocks that, was the largest single cost of a boot). Each squared distance is
+/// computed as `(p - q).norm_squared()` does, `(dx² + dy²) + dz²`, and a minimum does not depend on the order it
+/// is taken in, so the answers are those of a plain scan to the bit.
 struct Cloud {
     x: Vec<f64>,
     y: Vec<f64>,
     z: Vec<f64>,
-    x32: Vec<f32>,
-    y32: Vec<f32>,
-    z32: Vec<f32>,
 }
 
-/// Lanes of [`Cloud::nearest`]'s running minima.
+/// Lanes of [`Cloud`]'s running minima.
 const LANES: usize = 4;
-/// Lanes of [`Cloud::nearest2`]'s single-precision running minima.
+/// Lanes of [`CoarseCloud::nearest2`]'s single-precision running minima.
 const LANES32: usize = 8;
 
 impl Cloud {
-    fn new(points: &[Point3<f64>]) -> Cloud {
-        // Padded to whole lanes with points too far away to ever be the nearest.
-        let len = points.len().div_ceil(LANES) * LANES;
-        let far = |v: Option<f64>| v.unwrap_or(1e150);
-        let coord = |c: usize| (0..len).map(|j| far(points.get(j).map(|p| p[c]))).collect();
-        let len32 = points.len().div_ceil(LANES32) * LANES32;
-        let coord32 = |c: usize| {
-            (0..len32)
-                .map(|j| points.get(j).map_or(1e18, |p| p[c] as f32))
-                .collect()
+    fn new(points: impl IntoIterator<Item = Point3<f64>>) -> Cloud {
+        let mut c = Cloud {
+            x: Vec::new(),
+            y: Vec::new(),
+            z: Vec::new(),
         };
-        Cloud {
-            x: coord(0),
-            y: coord(1),
-            z: coord(2),
-            x32: coord32(0),
-            y32: coord32(1),
-            z32: coord32(2),
+        c.refill(points);
+        c
+    }
+
+    /// Replaces the points, keeping the buffers.
+    fn refill(&mut self, points: impl IntoIterator<Item = Point3<f64>>) {
+        self.x.clear();
+        self.y.clear();
+        self.z.clear();
+        for p in points {
+            self.x.push(p.x);
+            self.y.push(p.y);
+            self.z.push(p.z);
+        }
+        // Padded to whole lanes with points too far away to ever be the nearest.
+        while !self.x.len().is_multiple_of(LANES) {
+            self.x.push(1e150);
+            self.y.push(1e150);
+            self.z.push(1e150);
         }
     }
 
-    /// Squared distance from `q` to the nearest point, in single precision.
-    fn nearest2(&self, q: &Point3<f64>) -> f64 {
-        let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
-        let mut best = [f32::INFINITY; LANES32];
-        for ((xs, ys), zs) in self
-            .x32
-            .chunks_exact(LANES32)
-            .zip(self.y32.chunks_exact(LANES32))
-            .zip(self.z32.chunks_exact(LANES32))
-        {
-            for l in 0..LANES32 {
-                let (dx, dy, dz) = (xs[l] - qx, ys[l] - qy, zs[l] - qz);
-                let d = dx * dx + dy * dy + dz * dz;
-                best[l] = if d < best[l] { d } else { best[l] };
-            }
-        }
-        f64::from(
-            best.into_iter()
-                .fold(f32::INFINITY, |a, b| if b < a { b } else { a }),
-        )
-    }
-
-    /// Index of the nearest point to `q` (the first of equals) and its squared distance.
+    /// Index of the nearest point to `q` (the first of equals) and its squared distance; `(0, ∞)` when there is
+    /// none nearer than infinity.
     fn nearest(&self, q: &Point3<f64>) -> (usize, f64) {
         let mut best = [f64::INFINITY; LANES];
         let mut at = [0usize; LANES];
@@ -958,6 +1081,77 @@ impl Cloud {
             }
         }
         out
+    }
+
+    /// Squared distance from `q` to the nearest point (∞ for none), without the index.
+    fn nearest_d2(&self, q: &Point3<f64>) -> f64 {
+        let mut best = [f64::INFINITY; LANES];
+        for ((xs, ys), zs) in self
+            .x
+            .chunks_exact(LANES)
+            .zip(self.y.chunks_exact(LANES))
+            .zip(self.z.chunks_exact(LANES))
+        {
+            for l in 0..LANES {
+                let (dx, dy, dz) = (xs[l] - q.x, ys[l] - q.y, zs[l] - q.z);
+                let d = dx * dx + dy * dy + dz * dz;
+                best[l] = if d < best[l] { d } else { best[l] };
+            }
+        }
+        // The lanes never hold a NaN (a NaN distance never replaces a minimum), so any order of comparison gives
+        // the same least value.
+        let a = if best[1] < best[0] { best[1] } else { best[0] };
+        let b = if best[3] < best[2] { best[3] } else { best[2] };
+        if b < a { b } else { a }
+    }
+}
+
+/// A frame's points in single precision, for the boot's coarse search: it ranks rotations on distances capped
+/// at 120 mm, for which single precision (coordinates to a micrometre at 10 m) is plenty and fits twice as many
+/// lanes as [`Cloud`]; the ICP's nearest point stays in double precision.
+struct CoarseCloud {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+}
+
+impl CoarseCloud {
+    fn new(points: &[Point3<f64>]) -> CoarseCloud {
+        // Padded to whole lanes with points too far away to ever be the nearest.
+        let len = points.len().div_ceil(LANES32) * LANES32;
+        let coord = |c: usize| {
+            (0..len)
+                .map(|j| points.get(j).map_or(1e18, |p| p[c] as f32))
+                .collect()
+        };
+        CoarseCloud {
+            x: coord(0),
+            y: coord(1),
+            z: coord(2),
+        }
+    }
+
+    /// Squared distance from `q` to the nearest point, in single precision.
+    fn nearest2(&self, q: &Point3<f64>) -> f64 {
+        let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
+        let mut best = [f32::INFINITY; LANES32];
+        for ((xs, ys), zs) in self
+            .x
+            .chunks_exact(LANES32)
+            .zip(self.y.chunks_exact(LANES32))
+            .zip(self.z.chunks_exact(LANES32))
+        {
+            for l in 0..LANES32 {
+                let (dx, dy, dz) = (xs[l] - qx, ys[l] - qy, zs[l] - qz);
+                let d = dx * dx + dy * dy + dz * dz;
+                best[l] = if d < best[l] { d } else { best[l] };
+            }
+        }
+        // Halving the lanes pairwise instead of folding them one by one: three dependent steps instead of
+        // seven, once per query. The lanes never hold a NaN, so the least value is the same in any order.
+        let min = |a: f32, b: f32| if b < a { b } else { a };
+        let h: [f32; 4] = std::array::from_fn(|l| min(best[l], best[l + 4]));
+        f64::from(min(min(h[0], h[2]), min(h[1], h[3])))
     }
 }
 
@@ -1019,6 +1213,48 @@ mod tests {
         ];
         let m = median_point(&pts).unwrap();
         assert_eq!(m, Point3::new(1.5, 1.5, 1.5));
+    }
+
+    #[test]
+    fn the_clouds_answer_as_a_plain_scan_does() {
+        // A fixed pseudo-random body-sized cloud and queries in and around it, some far outside.
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for case in 0..40 {
+            let m = 3 + case % 37;
+            let points: Vec<Point3<f64>> = (0..m)
+                .map(|_| Point3::new(600.0 * next(), 400.0 * next(), 900.0 + 1800.0 * next()))
+                .collect();
+            let coarse = CoarseCloud::new(&points);
+            let cloud = Cloud::new(points.iter().copied());
+            let cap2 = 120.0f64 * 120.0;
+            for _ in 0..200 {
+                let q = Point3::new(900.0 * next(), 700.0 * next(), 900.0 + 2600.0 * next());
+                let d2: Vec<f64> = points.iter().map(|p| (p - q).norm_squared()).collect();
+                let (mut at, mut least) = (usize::MAX, f64::INFINITY);
+                for (j, &d) in d2.iter().enumerate() {
+                    if d < least {
+                        (at, least) = (j, d);
+                    }
+                }
+                assert_eq!(cloud.nearest(&q), (at, least));
+                assert_eq!(cloud.nearest_d2(&q), least);
+                let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
+                let scan = points
+                    .iter()
+                    .map(|p| {
+                        let (dx, dy, dz) = (p.x as f32 - qx, p.y as f32 - qy, p.z as f32 - qz);
+                        dx * dx + dy * dy + dz * dz
+                    })
+                    .fold(f32::INFINITY, |a, b| if b < a { b } else { a });
+                assert_eq!(coarse.nearest2(&q).min(cap2), f64::from(scan).min(cap2));
+            }
+        }
     }
 
     #[test]

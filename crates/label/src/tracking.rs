@@ -152,11 +152,20 @@ struct State<'a> {
     frag_label: Vec<Option<u32>>,
     last_seen: Vec<Option<usize>>,
     assigner: Assigner,
-    cost: Vec<f64>,
+    /// The allowed (row, column, cost) pairs of a [`State::solve`].
+    allowed: Vec<(usize, usize, f64)>,
     gate: Vec<f64>,
     rows: Vec<usize>,
     cols: Vec<usize>,
     preds: Vec<Point3<f64>>,
+    /// Per-frame scratch, kept across frames so that tracking allocates nothing per frame: each row's
+    /// group-corrected prediction, each marker's residual and row, a frame's positions, a group's point pairs.
+    corrected: Vec<Point3<f64>>,
+    resid: Vec<Option<nalgebra::Vector3<f64>>>,
+    row_of: Vec<usize>,
+    frame_pos: Vec<Option<Point3<f64>>>,
+    src: Vec<Point3<f64>>,
+    dst: Vec<Point3<f64>>,
     reboots: Vec<usize>,
     attempts: usize,
     accepted: usize,
@@ -179,11 +188,17 @@ pub fn track(model: &BodyModel, obs: &Observations, opts: &TrackOptions) -> Trac
         frag_label: vec![None; obs.fragments()],
         last_seen: vec![None; n],
         assigner: Assigner::new(),
-        cost: Vec::new(),
+        allowed: Vec::new(),
         gate: Vec::new(),
         rows: Vec::new(),
         cols: Vec::new(),
         preds: Vec::new(),
+        corrected: Vec::new(),
+        resid: Vec::new(),
+        row_of: Vec::new(),
+        frame_pos: Vec::new(),
+        src: Vec::new(),
+        dst: Vec::new(),
         reboots: Vec::new(),
         attempts: 0,
         accepted: 0,
@@ -381,8 +396,11 @@ impl State<'_> {
         // shift, which can slide a dense cluster (a foot) by one marker. Correct each prediction by the mean
         // residual of its group, and solve again.
         if !pairs.is_empty() {
-            let mut resid: Vec<Option<nalgebra::Vector3<f64>>> = vec![None; n];
-            let mut row_of = vec![usize::MAX; n];
+            let (resid, row_of) = (&mut self.resid, &mut self.row_of);
+            resid.clear();
+            resid.resize(n, None);
+            row_of.clear();
+            row_of.resize(n, usize::MAX);
             for (a, &i) in self.rows.iter().enumerate() {
                 row_of[i] = a;
             }
@@ -390,7 +408,8 @@ impl State<'_> {
                 resid[i] = Some(self.obs.points[k] - self.preds[row_of[i]]);
             }
             let mut worst: f64 = 0.0;
-            let mut corrected = self.preds.clone();
+            self.corrected.clear();
+            self.corrected.extend_from_slice(&self.preds);
             for (a, &i) in self.rows.iter().enumerate() {
                 let (mut sum, mut cnt) = (nalgebra::Vector3::zeros(), 0);
                 for &k in std::iter::once(&i).chain(self.model.groups[i].iter()) {
@@ -402,11 +421,11 @@ impl State<'_> {
                 if cnt > 0 {
                     let c = sum / cnt as f64;
                     worst = worst.max(c.norm());
-                    corrected[a] += c;
+                    self.corrected[a] += c;
                 }
             }
             if worst > 3.0 {
-                self.preds = corrected;
+                std::mem::swap(&mut self.preds, &mut self.corrected);
                 pairs = self.solve();
             }
         }
@@ -444,9 +463,14 @@ impl State<'_> {
                 self.set(f, i, k);
             }
             // New assignments must agree with their group's pair distances.
-            let frame_pos: Vec<Option<Point3<f64>>> = self.pos[f * n..(f + 1) * n].to_vec();
+            // Checked against the frame as it was before any of them is dropped.
+            self.frame_pos.clear();
+            self.frame_pos
+                .extend_from_slice(&self.pos[f * n..(f + 1) * n]);
             for (i, k) in newly {
-                let (checks, fails) = self.model.check_marker(i, &self.obs.points[k], &frame_pos);
+                let (checks, fails) =
+                    self.model
+                        .check_marker(i, &self.obs.points[k], &self.frame_pos);
                 if checks == 0 || fails * 3 > checks {
                     self.labels[k] = None;
                     self.pos[f * n + i] = None;
@@ -515,18 +539,33 @@ impl State<'_> {
         if nr == 0 || nc == 0 {
             return Vec::new();
         }
-        self.cost.clear();
-        self.cost.resize(nr * nc, f64::INFINITY);
+        // Only the allowed pairs, for the assigner: a prediction has one or two points within its gate.
+        self.allowed.clear();
+        let bonus = self.opts.fragment_bonus.max(1e-3);
         for (a, &i) in self.rows.iter().enumerate() {
             let (p, g) = (self.preds[a], self.gate[a]);
+            let lim = g / bonus;
+            // Nearly every pair lies far outside the gate: rule those out on the squared distance, and take the
+            // root (the cost) only for the rest. The margin is far above rounding, so a pair whose rounded root
+            // is under `lim` is never ruled out, and the exact test below decides as before.
+            let lim2 = lim * lim * (1.0 + 1e-9);
             for (b, &k) in self.cols.iter().enumerate() {
-                let d = (self.obs.points[k] - p).norm();
-                if d < g / self.opts.fragment_bonus.max(1e-3) {
-                    self.cost[a * nc + b] = self.fragment_cost(i, k, d, g);
+                let d2 = (self.obs.points[k] - p).norm_squared();
+                if d2 > lim2 {
+                    continue;
+                }
+                let d = d2.sqrt();
+                if d < lim {
+                    let c = self.fragment_cost(i, k, d, g);
+                    if c.is_finite() && c < g {
+                        self.allowed.push((a, b, c));
+                    }
                 }
             }
         }
-        let assignment = self.assigner.assign(nr, nc, &self.cost, &self.gate);
+        let assignment = self
+            .assigner
+            .assign_pairs(nr, nc, &self.allowed, &self.gate);
         let mut out = Vec::new();
         for (a, col) in assignment.into_iter().enumerate() {
             if let Some(b) = col {
@@ -537,12 +576,14 @@ impl State<'_> {
     }
 
     /// Where marker `i` should be in frame `f` given its group mates already assigned there, and the gate.
-    fn segment_prediction(&self, f: usize, i: usize) -> Option<(Point3<f64>, f64)> {
+    fn segment_prediction(&mut self, f: usize, i: usize) -> Option<(Point3<f64>, f64)> {
         let n = self.n;
-        let group = &self.model.groups[i];
+        let model = self.model;
+        let group = &model.groups[i];
+        let (src, dst) = (&mut self.src, &mut self.dst);
+        src.clear();
+        dst.clear();
         if let Some(s) = self.last_seen[i] {
-            let mut src = Vec::with_capacity(group.len());
-            let mut dst = Vec::with_capacity(group.len());
             for &k in group {
                 if let (Some(a), Some(b)) = (self.pos[s * n + k], self.pos[f * n + k]) {
                     src.push(a);
@@ -550,29 +591,27 @@ impl State<'_> {
                 }
             }
             let p_then = self.pos[s * n + i]?;
-            if let Some(t) = kabsch(&src, &dst) {
+            if let Some(t) = kabsch(src, dst) {
                 return Some((t * p_then, self.opts.segment_gate_mm));
             }
             if !src.is_empty() {
                 let shift = dst
                     .iter()
-                    .zip(&src)
+                    .zip(src.iter())
                     .fold(nalgebra::Vector3::zeros(), |a, (d, s)| a + (d - s))
                     / src.len() as f64;
                 return Some((p_then + shift, self.opts.segment_gate_mm));
             }
             return None;
         }
-        let mut src = Vec::with_capacity(group.len());
-        let mut dst = Vec::with_capacity(group.len());
         for &k in group {
             if let Some(b) = self.pos[f * n + k] {
-                src.push(self.model.reference[k]);
+                src.push(model.reference[k]);
                 dst.push(b);
             }
         }
-        let t = kabsch(&src, &dst)?;
-        Some((t * self.model.reference[i], self.opts.template_gate_mm))
+        let t = kabsch(src, dst)?;
+        Some((t * model.reference[i], self.opts.template_gate_mm))
     }
 }
 
