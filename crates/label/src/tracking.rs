@@ -514,10 +514,14 @@ impl State<'_> {
         {
             *last_attempt = f;
             self.attempts += 1;
-            if let Some(bt) = boot(self.model, self.frame_points(f), &self.opts.boot)
+            // A boot verifies at most one marker per point: with fewer points than the share a re-boot must
+            // verify, the attempt fails without being run.
+            let floor = self.opts.reboot_min_share * n as f64;
+            if m as f64 >= floor
+                && let Some(bt) = boot(self.model, self.frame_points(f), &self.opts.boot)
                 && bt.accepted
                 && bt.verified > held
-                && bt.verified as f64 >= self.opts.reboot_min_share * n as f64
+                && bt.verified as f64 >= floor
             {
                 self.accepted += 1;
                 self.reboots.push(f);
@@ -1094,7 +1098,33 @@ pub fn name_leftovers(
     };
     let mut total = 0;
     // Rounds: names given in one make predictions possible in the next.
+    const NOT_HELD: u32 = u32::MAX;
+    let mut prev_held = vec![NOT_HELD; frames * n];
+    let mut next_held = vec![NOT_HELD; frames * n];
     for _ in 0..4 {
+        // For each frame and name, the last frame up to it and the first from it where the name is held.
+        for f in 0..frames {
+            for i in 0..n {
+                prev_held[f * n + i] = if holder[f * n + i] != usize::MAX {
+                    f as u32
+                } else if f > 0 {
+                    prev_held[(f - 1) * n + i]
+                } else {
+                    NOT_HELD
+                };
+            }
+        }
+        for f in (0..frames).rev() {
+            for i in 0..n {
+                next_held[f * n + i] = if holder[f * n + i] != usize::MAX {
+                    f as u32
+                } else if f + 1 < frames {
+                    next_held[(f + 1) * n + i]
+                } else {
+                    NOT_HELD
+                };
+            }
+        }
         let mut cands: Vec<(f64, usize, usize)> = Vec::new();
         for g in 0..nf {
             let list = &frag_obs[g];
@@ -1121,16 +1151,21 @@ pub fn name_leftovers(
                 // name, held just after, comes from).
                 let mut cont = f64::INFINITY;
                 for (edge, k, inner, dir) in [(f0, k0, in0, -1isize), (f1, k1, in1, 1)] {
-                    for gap in 1..=opts.max_gap.max(opts.bridge_gap) {
-                        let f_a = edge as isize + dir * gap as isize;
-                        let f_b = f_a + dir;
-                        if f_b < 0 || f_b >= frames as isize {
-                            break;
-                        }
-                        let (ha, hb) = (holder[f_a as usize * n + i], holder[f_b as usize * n + i]);
-                        if ha == usize::MAX {
-                            continue;
-                        }
+                    // The nearest frame beyond the edge where the name is held, as the frame-by-frame walk outwards
+                    // would find it (a held frame at the trial's first or last frame has no velocity: skipped).
+                    let f_a = if dir < 0 {
+                        edge.checked_sub(1).map(|e| prev_held[e * n + i])
+                    } else {
+                        (edge + 1 < frames).then(|| next_held[(edge + 1) * n + i])
+                    };
+                    let Some(f_a) = f_a.filter(|&x| x != NOT_HELD).map(|x| x as usize) else {
+                        continue;
+                    };
+                    let gap = f_a.abs_diff(edge);
+                    let f_b = f_a as isize + dir;
+                    if gap <= opts.max_gap.max(opts.bridge_gap) && f_b >= 0 && f_b < frames as isize
+                    {
+                        let (ha, hb) = (holder[f_a * n + i], holder[f_b as usize * n + i]);
                         let v = if hb == usize::MAX {
                             nalgebra::Vector3::zeros()
                         } else {
@@ -1151,7 +1186,6 @@ pub fn name_leftovers(
                                 + opts.bridge_per_mm * gap as f64 * (v.norm() + w.norm()) / 2.0;
                             cont = cont.min((obs.points[k] - q).norm() / gate);
                         }
-                        break;
                     }
                 }
                 if cont.is_finite() && !list.iter().all(|&(f, _)| holder[f * n + i] == usize::MAX) {
