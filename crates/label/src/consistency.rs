@@ -409,10 +409,10 @@ pub fn improve(
     // middle phalanx, 70 mm from the ring finger's, both well inside bounds widened by 5 mm + 10 %. A standing
     // template's bounds are one pose plus a tolerance: there every distance inside them counts in full.
     let grade = if model.dynamic { 1.0 } else { 0.0 };
-    let pair_score = |p: &Pair, d: f64| -> f64 {
+    let pair_score_with = |p: &Pair, d: f64, sharp: bool| -> f64 {
         let excess = (p.lo - d).max(d - p.hi);
         if excess <= 0.0 {
-            let t = if p.sd.is_finite() {
+            let t = if sharp && p.sd.is_finite() {
                 ((d - p.mean) / (SPREAD_SDS * p.sd + SPREAD_MM)).clamp(-1.0, 1.0)
             } else {
                 (d - 0.5 * (p.lo + p.hi)) / (0.5 * (p.hi - p.lo)).max(1e-9)
@@ -422,6 +422,7 @@ pub fn improve(
             -p.weight * (1.0 + excess / p.slack).min(3.0)
         }
     };
+    let pair_score = |p: &Pair, d: f64| pair_score_with(p, d, true);
     // Score of fragments `set` under the current `holder`/`names`; pairs inside the set count half from each side.
     let local = |holder: &[usize], names: &[Option<u32>], set: &[usize]| -> f64 {
         let mut total = 0.0;
@@ -448,27 +449,28 @@ pub fn improve(
     };
     // A quick score of fragment g as marker i at a few frames, against the current holders, and the best it
     // could be (every pair checked passing).
-    let quick_at = |holder: &[usize], g: usize, i: usize, frames: usize| -> (f64, f64) {
-        let list = &samples[g];
-        let step = (list.len() / frames).max(1);
-        let (mut s, mut top) = (0.0, 0.0);
-        for &(f, k) in list.iter().skip(list.len() % step / 2).step_by(step) {
-            let p = obs.points[k];
-            for pair in &near[i] {
-                let h = holder[f * n + pair.other];
-                if h == NONE || frag(h) == g {
-                    continue;
+    let quick_at =
+        |holder: &[usize], g: usize, i: usize, frames: usize, sharp: bool| -> (f64, f64) {
+            let list = &samples[g];
+            let step = (list.len() / frames).max(1);
+            let (mut s, mut top) = (0.0, 0.0);
+            for &(f, k) in list.iter().skip(list.len() % step / 2).step_by(step) {
+                let p = obs.points[k];
+                for pair in &near[i] {
+                    let h = holder[f * n + pair.other];
+                    if h == NONE || frag(h) == g {
+                        continue;
+                    }
+                    s += pair_score_with(pair, (p - obs.points[h]).norm(), sharp);
+                    top += pair.weight;
                 }
-                s += pair_score(pair, (p - obs.points[h]).norm());
-                top += pair.weight;
+                let (cs, ct) = chiral(holder, f, &p, i);
+                s += cs;
+                top += ct;
             }
-            let (cs, ct) = chiral(holder, f, &p, i);
-            s += cs;
-            top += ct;
-        }
-        (s, top)
-    };
-    let quick = |holder: &[usize], g: usize, i: usize| quick_at(holder, g, i, 4);
+            (s, top)
+        };
+    let quick = |holder: &[usize], g: usize, i: usize| quick_at(holder, g, i, 4, true);
     // Whether name d is free over fragment o's whole life once the fragments `vacating` give up theirs.
     let free_over = |holder: &[usize], o: usize, d: usize, vacating: &[usize]| {
         frag_obs[o].iter().all(|&(f, _)| {
@@ -511,9 +513,11 @@ pub fn improve(
                 continue;
             }
             let a = names[g];
-            // A name that (nearly) every pair check confirms is left alone.
+            // A name that (nearly) every pair check confirms is left alone. Confirmed on the bounds, not on the
+            // calibration's spread: under it even right names score well under their checks' full weight, and
+            // searching every fragment again costs a third more time for nothing (seeds 1-3 the same or better).
             if let Some(i) = a {
-                let (s, top) = quick(&holder, g, i as usize);
+                let (s, top) = quick_at(&holder, g, i as usize, 4, false);
                 if top > 0.0 && s >= 0.9 * top {
                     continue;
                 }
@@ -522,7 +526,7 @@ pub fn improve(
             quick_scores.clear();
             for i in 0..n {
                 if Some(i as u32) != a {
-                    quick_scores.push((quick_at(&holder, g, i, 1).0, i));
+                    quick_scores.push((quick_at(&holder, g, i, 1, true).0, i));
                 }
             }
             quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
