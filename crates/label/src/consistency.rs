@@ -252,6 +252,11 @@ struct Pair {
     mean: f64,
     sd: f64,
     weight: f64,
+    /// The bounds' middle and half-width (at least 1e-9), and the spread SPREAD_SDS·sd + SPREAD_MM (NaN with `sd`):
+    /// the grading's divisors, computed once per pair with the same operations as before rather than per check.
+    mid: f64,
+    half: f64,
+    spread: f64,
 }
 
 /// A pair check in a template from motion scores nothing beyond this many standard deviations of the pair's
@@ -307,6 +312,9 @@ pub fn improve(
                             mean: f64::NAN,
                             sd: f64::NAN,
                             weight: 1.0,
+                            mid: 0.0,
+                            half: 0.0,
+                            spread: f64::NAN,
                         }
                     })
                     .collect();
@@ -325,6 +333,9 @@ pub fn improve(
                         sd,
                         slack: 5.0 + 0.1 * mean,
                         weight: 1.0 / (1.0 + (hi - lo) / 50.0),
+                        mid: 0.0,
+                        half: 0.0,
+                        spread: f64::NAN,
                     }
                 })
                 .collect()
@@ -368,6 +379,11 @@ pub fn improve(
                 }
             }
         }
+    }
+    for p in near.iter_mut().flatten() {
+        p.mid = 0.5 * (p.lo + p.hi);
+        p.half = (0.5 * (p.hi - p.lo)).max(1e-9);
+        p.spread = SPREAD_SDS * p.sd + SPREAD_MM;
     }
     let tetra = if opts.chirality > 0.0 {
         tetrahedra(model)
@@ -413,9 +429,9 @@ pub fn improve(
         let excess = (p.lo - d).max(d - p.hi);
         if excess <= 0.0 {
             let t = if sharp && p.sd.is_finite() {
-                ((d - p.mean) / (SPREAD_SDS * p.sd + SPREAD_MM)).clamp(-1.0, 1.0)
+                ((d - p.mean) / p.spread).clamp(-1.0, 1.0)
             } else {
-                (d - 0.5 * (p.lo + p.hi)) / (0.5 * (p.hi - p.lo)).max(1e-9)
+                (d - p.mid) / p.half
             };
             p.weight * (1.0 - grade * t * t)
         } else {
@@ -424,7 +440,8 @@ pub fn improve(
     };
     let pair_score = |p: &Pair, d: f64| pair_score_with(p, d, true);
     // Score of fragments `set` under the current `holder`/`names`; pairs inside the set count half from each side.
-    let local = |holder: &[usize], names: &[Option<u32>], set: &[usize]| -> f64 {
+    // `member` flags the fragments of `set` (a lookup per pair instead of a scan of the set).
+    let local = |holder: &[usize], names: &[Option<u32>], set: &[usize], member: &[bool]| -> f64 {
         let mut total = 0.0;
         for &c in set {
             let Some(i) = names[c].map(|x| x as usize) else {
@@ -435,11 +452,15 @@ pub fn improve(
                 let p = obs.points[k];
                 for pair in &near[i] {
                     let h = holder[f * n + pair.other];
-                    if h == NONE || frag(h) == c {
+                    if h == NONE {
+                        continue;
+                    }
+                    let fh = frag(h);
+                    if fh == c {
                         continue;
                     }
                     let v = pair_score(pair, (p - obs.points[h]).norm());
-                    s += if set.contains(&frag(h)) { 0.5 * v } else { v };
+                    s += if member[fh] { 0.5 * v } else { v };
                 }
                 s += chiral(holder, f, &p, i).0;
             }
@@ -505,6 +526,9 @@ pub fn improve(
     // Fragments worth a visit: all at first, then those sharing frames with a fragment that changed.
     let mut visit = vec![true; nf];
     let mut changed: Vec<usize> = Vec::new();
+    // Scratch of `consider`, kept across calls: the moved fragments, their names before, and their flags.
+    let (mut set, mut old): (Vec<usize>, Move) = (Vec::new(), Vec::new());
+    let mut member = vec![false; nf];
     for _ in 0..opts.sweeps {
         let mut moved = 0;
         changed.clear();
@@ -537,21 +561,29 @@ pub fn improve(
             quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
             let mut best: Option<(f64, Move)> = None;
             let mut consider = |holder: &mut [usize], names: &mut [Option<u32>], change: Move| {
-                let set: Vec<usize> = change.iter().map(|c| c.0).collect();
-                let before = local(holder, names, &set);
-                let old: Vec<(usize, Option<u32>)> = set.iter().map(|&c| (c, names[c])).collect();
+                set.clear();
+                set.extend(change.iter().map(|c| c.0));
+                for &c in set.iter() {
+                    member[c] = true;
+                }
+                let before = local(holder, names, &set, &member);
+                old.clear();
+                old.extend(set.iter().map(|&c| (c, names[c])));
                 for &(c, _) in &change {
                     set_name(holder, names, c, None);
                 }
                 for &(c, to) in &change {
                     set_name(holder, names, c, to);
                 }
-                let after = local(holder, names, &set);
-                for &(c, _) in &old {
+                let after = local(holder, names, &set, &member);
+                for &(c, _) in old.iter() {
                     set_name(holder, names, c, None);
                 }
-                for &(c, to) in &old {
+                for &(c, to) in old.iter() {
                     set_name(holder, names, c, to);
+                }
+                for &c in set.iter() {
+                    member[c] = false;
                 }
                 let gain = after - before;
                 if best.as_ref().is_none_or(|b| gain > b.0) {
