@@ -470,7 +470,7 @@ pub fn improve(
     };
     // A quick score of fragment g as marker i at a few frames, against the current holders, and the best it
     // could be (every pair checked passing).
-    let quick_at =
+    let quick_raw =
         |holder: &[usize], g: usize, i: usize, frames: usize, sharp: bool| -> (f64, f64) {
             let list = &samples[g];
             let step = (list.len() / frames).max(1);
@@ -491,7 +491,40 @@ pub fn improve(
             }
             (s, top)
         };
-    let quick = |holder: &[usize], g: usize, i: usize| quick_at(holder, g, i, 4, true);
+    // The quick scores asked for again and again (each fragment's for every name at each visit, a holder's for
+    // every name in each chain), kept until a move changes a holder in the fragment's span: a quick score reads
+    // `holder` only in frames of g's samples, inside g's span, and a move writes it only inside the spans of the
+    // fragments it renames, so an entry of a fragment whose span meets none of them is still exact. An entry is
+    // valid while its stamp equals its fragment's (`quick_stamp`), which a move bumps; the three uses are
+    // (1 frame, sharp), (4, sharp) and (4, on the bounds).
+    let mut quick_stamp: Vec<u32> = vec![1; nf];
+    let quick_cache: Vec<std::cell::Cell<(u32, f64, f64)>> =
+        vec![std::cell::Cell::new((0, 0.0, 0.0)); 3 * nf * n];
+    let quick_at = |holder: &[usize],
+                    stamp: &[u32],
+                    g: usize,
+                    i: usize,
+                    frames: usize,
+                    sharp: bool|
+     -> (f64, f64) {
+        let variant = match (frames, sharp) {
+            (1, true) => 0,
+            (4, true) => 1,
+            (4, false) => 2,
+            _ => return quick_raw(holder, g, i, frames, sharp),
+        };
+        let entry = &quick_cache[(variant * nf + g) * n + i];
+        let (st, s, top) = entry.get();
+        if st == stamp[g] {
+            return (s, top);
+        }
+        let (s, top) = quick_raw(holder, g, i, frames, sharp);
+        entry.set((stamp[g], s, top));
+        (s, top)
+    };
+    let quick = |holder: &[usize], stamp: &[u32], g: usize, i: usize| {
+        quick_at(holder, stamp, g, i, 4, true)
+    };
     // Whether name d is free over fragment o's whole life once the fragments `vacating` give up theirs.
     let free_over = |holder: &[usize], o: usize, d: usize, vacating: &[usize]| {
         frag_obs[o].iter().all(|&(f, _)| {
@@ -529,6 +562,8 @@ pub fn improve(
     // Scratch of `consider`, kept across calls: the moved fragments, their names before, and their flags.
     let (mut set, mut old): (Vec<usize>, Move) = (Vec::new(), Vec::new());
     let mut member = vec![false; nf];
+    // Scores before a move, by the fragments moved, within one fragment's visit.
+    let mut before_cache: Vec<(Vec<usize>, f64)> = Vec::new();
     for _ in 0..opts.sweeps {
         let mut moved = 0;
         changed.clear();
@@ -541,7 +576,7 @@ pub fn improve(
             // calibration's spread: under it even right names score well under their checks' full weight, and
             // searching every fragment again costs a third more time for nothing (seeds 1-3 the same or better).
             if let Some(i) = a {
-                let (s, top) = quick_at(&holder, g, i as usize, 4, false);
+                let (s, top) = quick_at(&holder, &quick_stamp, g, i as usize, 4, false);
                 if top > 0.0 && s >= 0.9 * top {
                     continue;
                 }
@@ -550,23 +585,33 @@ pub fn improve(
             quick_scores.clear();
             for i in 0..n {
                 if Some(i as u32) != a {
-                    quick_scores.push((quick_at(&holder, g, i, 1, true).0, i));
+                    quick_scores.push((quick_at(&holder, &quick_stamp, g, i, 1, true).0, i));
                 }
             }
             quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
             quick_scores.truncate(2 * opts.candidates);
             for q in quick_scores.iter_mut() {
-                q.0 = quick(&holder, g, q.1).0;
+                q.0 = quick(&holder, &quick_stamp, g, q.1).0;
             }
             quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
             let mut best: Option<(f64, Move)> = None;
+            before_cache.clear();
             let mut consider = |holder: &mut [usize], names: &mut [Option<u32>], change: Move| {
                 set.clear();
                 set.extend(change.iter().map(|c| c.0));
                 for &c in set.iter() {
                     member[c] = true;
                 }
-                let before = local(holder, names, &set, &member);
+                // The state is the same at every move of this visit (each is undone after scoring), so the score
+                // before a move of the same fragments, in the same order, is the one already computed.
+                let before = match before_cache.iter().find(|e| e.0 == set) {
+                    Some(e) => e.1,
+                    None => {
+                        let v = local(holder, names, &set, &member);
+                        before_cache.push((set.clone(), v));
+                        v
+                    }
+                };
                 old.clear();
                 old.extend(set.iter().map(|&c| (c, names[c])));
                 for &(c, _) in &change {
@@ -660,7 +705,7 @@ pub fn improve(
                         .unwrap_or(&holders[0]);
                     let mut own: Vec<(f64, usize)> = (0..n)
                         .filter(|&c| c != b && Some(c as u32) != a)
-                        .map(|c| (quick(&holder, longest, c).0, c))
+                        .map(|c| (quick(&holder, &quick_stamp, longest, c).0, c))
                         .filter(|x| x.0 > 0.0)
                         .collect();
                     own.sort_by(|x, y| y.0.total_cmp(&x.0));
@@ -691,7 +736,7 @@ pub fn improve(
                                     .chain(
                                         (0..n)
                                             .filter(|&d| d != b && d != c)
-                                            .map(|d| (quick(&holder, o, d).0, d))
+                                            .map(|d| (quick(&holder, &quick_stamp, o, d).0, d))
                                             .filter(|x| x.0 > 0.0)
                                             .max_by(|x, y| x.0.total_cmp(&y.0))
                                             .map(|x| x.1),
@@ -711,7 +756,7 @@ pub fn improve(
                     let mut next: Vec<usize> = a.map(|x| x as usize).into_iter().collect();
                     let mut own: Vec<(f64, usize)> = (0..n)
                         .filter(|&c| c != b && Some(c as u32) != a && Some(c as u32) != names[h])
-                        .map(|c| (quick(&holder, h, c).0, c))
+                        .map(|c| (quick(&holder, &quick_stamp, h, c).0, c))
                         .filter(|x| x.0 > 0.0)
                         .collect();
                     own.sort_by(|x, y| y.0.total_cmp(&x.0));
@@ -736,7 +781,7 @@ pub fn improve(
                             let best_free = (0..n)
                                 .filter(|&d| d != b && d != c && Some(d as u32) != names[o])
                                 .filter(|&d| freed(d))
-                                .map(|d| (quick(&holder, o, d).0, d))
+                                .map(|d| (quick(&holder, &quick_stamp, o, d).0, d))
                                 .filter(|x| x.0 > 0.0)
                                 .max_by(|x, y| x.0.total_cmp(&y.0));
                             if let Some((_, d)) = best_free {
@@ -758,6 +803,14 @@ pub fn improve(
                 }
                 changed.extend(change.iter().map(|c| c.0));
                 moved += 1;
+                for (x, st) in quick_stamp.iter_mut().enumerate() {
+                    if change
+                        .iter()
+                        .any(|&(c, _)| span[c].0 <= span[x].1 && span[x].0 <= span[c].1)
+                    {
+                        *st += 1;
+                    }
+                }
             }
         }
         moves += moved;
