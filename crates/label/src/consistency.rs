@@ -267,6 +267,8 @@ const SPREAD_MM: f64 = 5.0;
 /// A pair's spread is trusted when the median of its distance over at least this many sampled frames of the trial
 /// is within one standard deviation plus [`TRUST_MM`] of the calibrated mean.
 const TRUST_SAMPLES: usize = 5;
+/// Most entries of the quick-score cache (24 bytes each: 96 MB).
+const QUICK_CACHE_ENTRIES: usize = 4 << 20;
 const TRUST_MM: f64 = 5.0;
 
 /// Improves the fragment names in place (see the module docs). Returns how many moves were made.
@@ -498,8 +500,11 @@ pub fn improve(
     // valid while its stamp equals its fragment's (`quick_stamp`), which a move bumps; the three uses are
     // (1 frame, sharp), (4, sharp) and (4, on the bounds).
     let mut quick_stamp: Vec<u32> = vec![1; nf];
+    // 24 bytes an entry: a very long raw capture (tens of thousands of ghost fragments) goes without the cache
+    // rather than take hundreds of megabytes; the scores are the same either way.
+    let cached = 3 * nf * n <= QUICK_CACHE_ENTRIES;
     let quick_cache: Vec<std::cell::Cell<(u32, f64, f64)>> =
-        vec![std::cell::Cell::new((0, 0.0, 0.0)); 3 * nf * n];
+        vec![std::cell::Cell::new((0, 0.0, 0.0)); if cached { 3 * nf * n } else { 0 }];
     let quick_at = |holder: &[usize],
                     stamp: &[u32],
                     g: usize,
@@ -513,6 +518,9 @@ pub fn improve(
             (4, false) => 2,
             _ => return quick_raw(holder, g, i, frames, sharp),
         };
+        if !cached {
+            return quick_raw(holder, g, i, frames, sharp);
+        }
         let entry = &quick_cache[(variant * nf + g) * n + i];
         let (st, s, top) = entry.get();
         if st == stamp[g] {
