@@ -57,6 +57,15 @@ fn run_with(
     e
 }
 
+/// The labelling named at least `floor` of the real-marker points right; `what` says which run, when several.
+fn assert_accuracy(e: &swarmlabel_eval::Evaluation, floor: f64, what: &str) {
+    assert!(
+        e.scores.accuracy >= floor,
+        "{what} accuracy {:.4} < {floor}",
+        e.scores.accuracy
+    );
+}
+
 /// The whole trial, its template calibrated from itself, labelled under `protocol` and `rotate` (seed 1).
 fn self_calibrated_whole(
     name: &str,
@@ -110,11 +119,7 @@ fn static_calibrated_walk_and_turn() {
     ] {
         let t = load(name, 200);
         let e = run(&t, &template, protocol, rotate);
-        assert!(
-            e.scores.accuracy >= floor,
-            "{name}: {:.4}",
-            e.scores.accuracy
-        );
+        assert_accuracy(&e, floor, name);
     }
 }
 
@@ -148,11 +153,7 @@ fn self_calibrated_trials() {
         let t = load(name, frames);
         let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
         let e = run(&t, &template, protocol, rotate);
-        assert!(
-            e.scores.accuracy >= floor,
-            "{name}: {:.4}",
-            e.scores.accuracy
-        );
+        assert_accuracy(&e, floor, name);
     }
 }
 
@@ -168,11 +169,7 @@ fn tennis_serve_clean_is_not_stuck_with_its_first_boot() {
         Rotate::None,
     );
     // Measured 0.9999 (was 0.8835 with 3863 wrong and 1097 unnamed).
-    assert!(
-        e.scores.accuracy >= 0.999,
-        "accuracy {:.4}",
-        e.scores.accuracy
-    );
+    assert_accuracy(&e, 0.999, "");
     assert!(e.scores.wrong_name <= 20, "{} wrong", e.scores.wrong_name);
 }
 
@@ -187,11 +184,7 @@ fn pig_motion_soma_yaw_wrist_bar_is_not_swapped() {
         Rotate::Yaw,
     );
     // Measured 0.9996 (0.9922 before the whole-trial consistency search).
-    assert!(
-        e.scores.accuracy >= 0.99,
-        "accuracy {:.4}",
-        e.scores.accuracy
-    );
+    assert_accuracy(&e, 0.99, "");
 }
 
 /// Markers re-appearing after an occlusion are named again: the whole of BTK's Gait.trc under the soma protocol
@@ -213,11 +206,7 @@ fn gait_trc_under_soma_is_named_almost_completely() {
         e.scores.ghosts
     );
     // Measured 0.9994: 5 wrong, none unnamed, 20 of 1043 ghosts named.
-    assert!(
-        e.scores.accuracy >= 0.995,
-        "accuracy {:.4}",
-        e.scores.accuracy
-    );
+    assert_accuracy(&e, 0.995, "");
     assert!(e.scores.unnamed <= 20, "{} unnamed", e.scores.unnamed);
     assert!(
         e.scores.ghosts_named * 100 <= 3 * e.scores.ghosts,
@@ -239,11 +228,7 @@ fn tennis_serve_wrong_names_blocking_right_ones_are_repaired() {
         Rotate::Yaw,
     );
     // Measured 0.9801 (0.9749 before the orientation checks).
-    assert!(
-        e.scores.accuracy >= 0.97,
-        "accuracy {:.4}",
-        e.scores.accuracy
-    );
+    assert_accuracy(&e, 0.97, "");
     assert!(e.scores.wrong_name <= 1200, "{} wrong", e.scores.wrong_name);
 }
 
@@ -262,11 +247,7 @@ fn pig_motion_points_input_is_named_like_fragments() {
         },
     );
     // Measured 0.9999.
-    assert!(
-        e.scores.accuracy >= 0.99,
-        "accuracy {:.4}",
-        e.scores.accuracy
-    );
+    assert_accuracy(&e, 0.99, "");
 }
 
 /// A flat, left/right-symmetric cluster labelled as its mirror image is turned back as a whole: pyomeca's
@@ -285,11 +266,7 @@ fn a_mirrored_symmetric_cluster_is_turned_back() {
         },
     );
     // Measured 1.0000 (0 wrong, 1 unnamed).
-    assert!(
-        e.scores.accuracy >= 0.995,
-        "accuracy {:.4}",
-        e.scores.accuracy
-    );
+    assert_accuracy(&e, 0.995, "");
 }
 
 /// A marker nearly alone in view keeps its name: walking5 enters the volume with 2–5 markers in view for its first
@@ -304,11 +281,7 @@ fn walking5_markers_alone_at_the_edge_of_the_volume_keep_their_names() {
         Rotate::Yaw,
     );
     // Measured 0.9957.
-    assert!(
-        e.scores.accuracy >= 0.99,
-        "accuracy {:.4}",
-        e.scores.accuracy
-    );
+    assert_accuracy(&e, 0.99, "");
 }
 
 /// A segment's names shifted round its markers are put back: in PronetoRun01 under soma (seed 3) the first boot
@@ -326,11 +299,7 @@ fn prone_to_run_forearm_names_shifted_at_the_boot_are_put_back() {
         },
     );
     // Measured 0.9733.
-    assert!(
-        e.scores.accuracy >= 0.96,
-        "accuracy {:.4}",
-        e.scores.accuracy
-    );
+    assert_accuracy(&e, 0.96, "");
 }
 
 /// Neighbouring fingertips keep their own names: in the DFKI hand recording under soma + yaw (seed 3) the middle
@@ -350,9 +319,5 @@ fn hand_recording_fingertips_are_not_swapped() {
         },
     );
     // Measured 0.9834 (0.9929 when every pair's spread was trusted, which put the head names of S09 on its back).
-    assert!(
-        e.scores.accuracy >= 0.975,
-        "accuracy {:.4}",
-        e.scores.accuracy
-    );
+    assert_accuracy(&e, 0.975, "");
 }
