@@ -1218,13 +1218,7 @@ mod tests {
     #[test]
     fn the_clouds_answer_as_a_plain_scan_does() {
         // A fixed pseudo-random body-sized cloud and queries in and around it, some far outside.
-        let mut x = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = crate::registration::test_sequence(0x2545_f491_4f6c_dd1d);
         for case in 0..40 {
             let m = 3 + case % 37;
             let points: Vec<Point3<f64>> = (0..m)

@@ -199,6 +199,18 @@ fn svd_rotation(h: &Matrix3<f64>) -> Option<UnitQuaternion<f64>> {
     ))
 }
 
+/// A fixed pseudo-random sequence in [-0.5, 0.5) (xorshift64), for tests that need many varied cases.
+#[cfg(test)]
+pub(crate) fn test_sequence(seed: u64) -> impl FnMut() -> f64 {
+    let mut x = seed;
+    move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
@@ -209,13 +221,7 @@ mod tests {
     fn the_quaternion_fit_equals_kabsch_with_noise_and_reflections() {
         // A fixed pseudo-random sequence: noisy pairs, mirrored ones (where Kabsch needs its reflection fix) and
         // nearly flat ones.
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = test_sequence(0x9e37_79b9_7f4a_7c15);
         for case in 0..300 {
             let rot = Rotation3::from_euler_angles(6.0 * next(), 3.0 * next(), 6.0 * next());
             let n = 3 + case % 7;
