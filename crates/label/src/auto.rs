@@ -227,19 +227,20 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
             Some(nf) => vec![None; nf],
             None => frag_traj.iter().map(|&(t, _)| prior_of_traj[t]).collect(),
         };
-        frag_names = vote(
-            &obs,
-            &tracked.labels,
-            model.len(),
-            &prior,
-            options.prior_weight,
-        );
         // No frame could be booted: the template does not fit this trial (another subject, another marker set),
         // so what it says about the input's own labels is worth less than the labels. They are kept as they are,
         // and the repairs below, which trust the template, are skipped.
-        if tracked.boot_frame.is_none() {
-            frag_names = prior;
-        }
+        frag_names = if tracked.boot_frame.is_some() {
+            vote(
+                &obs,
+                &tracked.labels,
+                model.len(),
+                &prior,
+                options.prior_weight,
+            )
+        } else {
+            prior
+        };
     }
     if tracked.boot_frame.is_some() && !frag_names.is_empty() {
         // The template's rigid pairs, as this trial shows them.
