@@ -99,6 +99,11 @@ pub enum TemplateError {
         path: std::path::PathBuf,
         cause: std::io::Error,
     },
+    /// Not text: most often a trial given where a template belongs.
+    #[error(
+        "template {path} is not a text (TOML) file; a template is made from a labelled trial with `swarmlabel calibrate TRIAL -o subject.toml`"
+    )]
+    NotText { path: std::path::PathBuf },
     #[error("writing template {path}: {cause}")]
     Write {
         path: std::path::PathBuf,
@@ -173,9 +178,17 @@ impl Template {
     /// Reads and checks a template file.
     pub fn load(path: impl AsRef<std::path::Path>) -> Result<Template, TemplateError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| TemplateError::Read {
-            path: path.to_path_buf(),
-            cause: source,
+        let text = std::fs::read_to_string(path).map_err(|source| {
+            if source.kind() == std::io::ErrorKind::InvalidData {
+                TemplateError::NotText {
+                    path: path.to_path_buf(),
+                }
+            } else {
+                TemplateError::Read {
+                    path: path.to_path_buf(),
+                    cause: source,
+                }
+            }
         })?;
         Self::parse(&text, Some(path))
     }

@@ -111,6 +111,24 @@ fn label_and_eval_refuse_bad_input_in_one_line() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("colour"), "{}", stderr(&o));
     assert_eq!(stderr(&o).trim_end().lines().count(), 1, "{}", stderr(&o));
+    // A trial given as the template is told apart from a broken template, with the command that makes one.
+    let o = swarmlabel(&[
+        "label",
+        s(&fixtures::trial(BALLET)),
+        "-o",
+        s(&dir.path().join("out.trc")),
+        "--template",
+        s(&fixtures::trial(
+            "BTKData--Input__C3DSamples__PiG__PiG_Motion-FlatFoot-Full.c3d",
+        )),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("swarmlabel calibrate"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(stderr(&o).trim_end().lines().count(), 1, "{}", stderr(&o));
 }
 
 #[test]
