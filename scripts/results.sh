@@ -36,8 +36,10 @@ run eval "${trials[@]}" --protocol clean,soma --rotate yaw --input points --meth
 echo
 echo "## Static-calibrated: template from HC002D's static trial, labelling their walk and turn, seeds $seeds (cells: mean over seeds)"
 run calibrate "$t/biomechzoo-mcgill--HC002D__Static__HC002D02.c3d" -o "$tmp/hc002d.toml" >/dev/null
+# The lab named the first metatarsal heads LD1M/RD1M in the static trial and LD1M0/RD1M0 in the walk and the turn
+# (the same markers: their distances to five markers of their foot agree within 7 mm); the truth is read the template's way.
 run eval "$t/biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d" "$t/biomechzoo-mcgill--HC002D__Turn__HC002D25.c3d" \
-  --template "$tmp/hc002d.toml" --protocol clean,soma --rotate none,yaw,so3 --method auto,paper --seed "$seeds" --wide
+  --template "$tmp/hc002d.toml" --rename LD1M0=LD1M,RD1M0=RD1M --protocol clean,soma --rotate none,yaw,so3 --method auto,paper --seed "$seeds" --wide
 echo
 echo "## Template from another dynamic trial: HC002D's straight walk labelling their turn, seeds $seeds (cells: mean over seeds)"
 run calibrate "$t/biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d" -o "$tmp/hc002d06.toml" >/dev/null

@@ -48,6 +48,11 @@ pub struct Args {
     /// calibrated from itself.
     #[arg(long)]
     pub template: Option<String>,
+    /// Read the ground truth's marker TRIAL as the template's TEMPLATE (`TRIAL=TEMPLATE`, comma-separated): for a
+    /// lab that named a marker one way in the static trial the template came from and another way in the motion
+    /// trial. Without it, a truth name the template lacks counts as "no name", so naming that point is an error.
+    #[arg(long, value_name = "TRIAL=TEMPLATE", value_delimiter = ',', value_parser = parse_rename)]
+    pub rename: Vec<Rename>,
     /// Corruption protocol(s), comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', default_value = "clean")]
     pub protocol: Vec<ProtocolArg>,
@@ -118,6 +123,50 @@ impl SweepArg {
             SweepArg::Breaks => options.breaks = level,
         }
     }
+}
+
+/// One `--rename`: a ground-truth marker name read as a template marker name.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Rename {
+    pub trial: String,
+    pub template: String,
+}
+
+fn parse_rename(text: &str) -> Result<Rename, String> {
+    match text.split_once('=') {
+        Some((a, b)) if !a.trim().is_empty() && !b.trim().is_empty() => Ok(Rename {
+            trial: a.trim().to_owned(),
+            template: b.trim().to_owned(),
+        }),
+        _ => Err(format!(
+            "`{text}` is not a rename (write TRIAL=TEMPLATE, e.g. LD1M0=LD1M)"
+        )),
+    }
+}
+
+/// Applies one `--rename` to one ground truth and says how many trajectories it renamed. A name is matched
+/// without its `subject:` prefix. Refuses a rename onto a name the trial also has: two trajectories would share
+/// one truth.
+fn apply_rename(trial: &mut trial::Trial, r: &Rename, path: &Path) -> anyhow::Result<usize> {
+    let bare = |l: &str| l.rsplit(':').next().unwrap_or(l).to_owned();
+    let has = |name: &str| trial.labels.iter().any(|l| bare(l) == name);
+    if has(&r.trial) && has(&r.template) {
+        anyhow::bail!(
+            "--rename {}={}: {} already has a marker named {}",
+            r.trial,
+            r.template,
+            path.display(),
+            r.template
+        );
+    }
+    let mut n = 0;
+    for l in trial.labels.iter_mut() {
+        if bare(l) == r.trial {
+            *l = r.template.clone();
+            n += 1;
+        }
+    }
+    Ok(n)
 }
 
 /// The corruption seeds of `--seed`, in the order given, each once.
@@ -249,14 +298,40 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         InputArg::Points => InputForm::Points,
     };
     let mut trials = Vec::new();
+    let mut renamed = vec![0usize; args.rename.len()];
     for path in &args.ground_truth {
-        let rec = mocap_io::load(path)?;
+        let mut rec = mocap_io::load(path)?;
+        for (n, r) in renamed.iter_mut().zip(&args.rename) {
+            *n += apply_rename(&mut rec.trial, r, path)?;
+        }
         let template = match &fixed {
             Some(t) => t.clone(),
             None => calibrate(&rec.trial, &CalibrateOptions::default())
                 .with_context(|| format!("calibrating from {}", path.display()))?,
         };
         trials.push((path, rec, template));
+    }
+    for (r, &n) in args.rename.iter().zip(&renamed) {
+        // A rename that changes nothing, or points at a name the template lacks, is a typo that would
+        // otherwise go unnoticed.
+        if n == 0 {
+            anyhow::bail!(
+                "--rename {}={}: no trial has a marker named {}",
+                r.trial,
+                r.template,
+                r.trial
+            );
+        }
+        if let Some(t) = &fixed
+            && !t.marker_names().any(|m| m == r.template)
+        {
+            anyhow::bail!(
+                "--rename {}={}: the template has no marker named {}",
+                r.trial,
+                r.template,
+                r.template
+            );
+        }
     }
     if let Some(sweep) = args.sweep {
         return run_sweep(&args, sweep, input, &trials);

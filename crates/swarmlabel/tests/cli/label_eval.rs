@@ -327,3 +327,48 @@ fn a_template_that_fits_no_frame_keeps_the_input_labels() {
         }
     }
 }
+
+/// HC002D's lab named the first metatarsal head's marker LD1M in the static trial and LD1M0 in the walk (the same
+/// marker: 36–37 mm from LP1M in both). Labelled against the static template, the walk's LD1M0 is rightly named
+/// LD1M, which the plain truth scores as a wrong name; `--rename LD1M0=LD1M` reads the truth the template's way.
+#[test]
+fn eval_rename_reads_a_truth_name_as_the_templates() {
+    let dir = tempfile::tempdir().unwrap();
+    let template = dir.path().join("static.toml");
+    let statik = fixtures::trial("biomechzoo-mcgill--HC002D__Static__HC002D02.c3d");
+    let walk = fixtures::trial("biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d");
+    assert!(
+        swarmlabel(&["calibrate", s(&statik), "-o", s(&template)])
+            .status
+            .success()
+    );
+    let eval = |extra: &[&str]| {
+        let mut args = vec!["eval", s(&walk), "--template", s(&template), "--json"];
+        args.extend_from_slice(extra);
+        swarmlabel(&args)
+    };
+    let plain = eval(&[]);
+    assert!(plain.status.success(), "{}", stderr(&plain));
+    let renamed = eval(&["--rename", "LD1M0=LD1M,RD1M0=RD1M"]);
+    assert!(renamed.status.success(), "{}", stderr(&renamed));
+    let (plain, renamed) = (last_json_line(&plain), last_json_line(&renamed));
+    let number = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+    // The two markers' 255 frames each now count as real observations, all named right.
+    assert_eq!(
+        number(&renamed, "observations") - number(&plain, "observations"),
+        510.0
+    );
+    assert_eq!(number(&renamed, "accuracy"), 1.0);
+    assert!(number(&plain, "f1") < 0.97, "{plain}");
+    assert_eq!(number(&renamed, "f1"), 1.0, "{renamed}");
+    // Typos are refused in one line, not run as if nothing were renamed.
+    for (rename, says) in [
+        ("LD1M9=LD1M", "no trial has a marker named LD1M9"),
+        ("LD1M0=LD1X", "the template has no marker named LD1X"),
+        ("LD1M0", "is not a rename"),
+    ] {
+        let o = eval(&["--rename", rename]);
+        assert!(!o.status.success(), "{rename}");
+        assert!(stderr(&o).contains(says), "{rename}: {}", stderr(&o));
+    }
+}
