@@ -123,6 +123,30 @@ fn static_calibrated_walk_and_turn() {
     }
 }
 
+/// A template from a static trial has markers taken off before the motion trials (HC002D's static has 15 the turn
+/// lacks: medial malleoli, knee-axis wands, virtual points). Ghosts near where they would be used to get their
+/// names for a few frames, each a name with no right answer in the turn, so a class with an F1 of 0: the turn's F1
+/// under soma + yaw was 0.9651 at 0.9930 accuracy (seed 1). Names held only by a few short fragments over the
+/// whole trial are now withdrawn: measured F1 0.9788, accuracy unchanged. (LD1M0, the turn's name for the static's
+/// LD1M, is read as LD1M, as `eval --rename` does.)
+#[test]
+fn a_static_templates_markers_the_motion_trial_lacks_are_not_given_to_ghosts() {
+    let statik = load(
+        "biomechzoo-mcgill--HC002D__Static__HC002D02.c3d",
+        usize::MAX,
+    );
+    let template = calibrate(&statik, &CalibrateOptions::default()).unwrap();
+    let mut turn = load("biomechzoo-mcgill--HC002D__Turn__HC002D25.c3d", usize::MAX);
+    for l in turn.labels.iter_mut() {
+        if let Some(side) = l.strip_suffix("D1M0") {
+            *l = format!("{side}D1M");
+        }
+    }
+    let e = run(&turn, &template, Protocol::Soma, Rotate::Yaw);
+    assert_accuracy(&e, 0.99, "turn");
+    assert!(e.scores.f1 >= 0.975, "F1 {:.4}", e.scores.f1);
+}
+
 #[test]
 fn self_calibrated_trials() {
     for (name, frames, protocol, rotate, floor) in [

@@ -10,7 +10,8 @@
 //!    as votes too, so good labels stay and labels that disagree with the geometry are reported.
 //! 4. Whole fragments are checked against the template's pair distances and repaired: swaps, independent boots
 //!    spread over the trial, names for fragments left over, and a local search over the whole trial
-//!    ([`crate::consistency`]).
+//!    ([`crate::consistency`]); names the trial shows only in a few short fragments are withdrawn
+//!    ([`crate::sporadic`]).
 //! 5. The output has the template's markers in order, then every point left unlabelled in extra trajectories.
 //!
 //! ```
@@ -74,6 +75,8 @@ pub struct AutoOptions {
     pub link: Option<crate::linking::LinkOptions>,
     /// The whole-trial local search on fragment names ([`crate::consistency`]); `None` turns it off.
     pub consistency: Option<crate::consistency::ConsistencyOptions>,
+    /// Withdrawing names the trial shows only in a few short fragments ([`crate::sporadic`]); `None` keeps them.
+    pub sporadic: Option<crate::sporadic::SporadicOptions>,
     /// Dropping the template's rigid pairs that the voted names show to be loose in this trial, for the passes
     /// after the vote ([`crate::loose_pairs`]); `None` keeps them all.
     pub loose_pairs: Option<crate::loose_pairs::LoosePairOptions>,
@@ -92,6 +95,7 @@ impl Default for AutoOptions {
             cross_margin: 0.03,
             link: Some(crate::linking::LinkOptions::default()),
             consistency: Some(crate::consistency::ConsistencyOptions::default()),
+            sporadic: Some(crate::sporadic::SporadicOptions::default()),
             loose_pairs: Some(crate::loose_pairs::LoosePairOptions::default()),
         }
     }
@@ -264,6 +268,9 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
             && crate::consistency::improve(model, &obs, &mut frag_names, co) > 0
         {
             crate::tracking::name_leftovers(model, &obs, &mut frag_names, &options.leftovers);
+        }
+        if let Some(so) = &options.sporadic {
+            crate::sporadic::withdraw(&obs, &mut frag_names, model.len(), so);
         }
     }
     if !frag_names.is_empty() {
