@@ -345,3 +345,21 @@ fn hand_recording_fingertips_are_not_swapped() {
     // Measured 0.9834 (0.9929 when every pair's spread was trusted, which put the head names of S09 on its back).
     assert_accuracy(&e, 0.975, "");
 }
+
+/// In the tennis serve under soma + so3 (seed 5) the left heel and toe came back from an occlusion with each other's
+/// names, and kept them over several fragments of each, cut at different frames: 0.9718, with LHEE and LTOE
+/// swapped over frames 578–812 and 899–1052. Swapping the two names along the whole chain of their fragments puts
+/// them back: measured 0.9905.
+#[test]
+fn tennis_serve_heel_and_toe_swapped_across_fragments_are_put_back() {
+    let e = self_calibrated_whole_with(
+        "kineticstoolkit--data__kinematics_tennis_serve.c3d",
+        CorruptOptions {
+            protocol: Protocol::Soma,
+            rotate: Rotate::So3,
+            seed: 5,
+            ..Default::default()
+        },
+    );
+    assert_accuracy(&e, 0.985, "");
+}

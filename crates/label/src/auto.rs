@@ -10,8 +10,8 @@
 //!    as votes too, so good labels stay and labels that disagree with the geometry are reported.
 //! 4. Whole fragments are checked against the template's pair distances and repaired: swaps, independent boots
 //!    spread over the trial, names for fragments left over, and a local search over the whole trial
-//!    ([`crate::consistency`]); names the trial shows only in a few short fragments are withdrawn
-//!    ([`crate::sporadic`]).
+//!    ([`crate::consistency`]), then two names swapped along chains of fragments ([`crate::swap_chains`]);
+//!    names the trial shows only in a few short fragments are withdrawn ([`crate::sporadic`]).
 //! 5. The output has the template's markers in order, then every point left unlabelled in extra trajectories.
 //!
 //! ```
@@ -77,6 +77,8 @@ pub struct AutoOptions {
     pub consistency: Option<crate::consistency::ConsistencyOptions>,
     /// Withdrawing names the trial shows only in a few short fragments ([`crate::sporadic`]); `None` keeps them.
     pub sporadic: Option<crate::sporadic::SporadicOptions>,
+    /// Swapping two names along chains of fragments ([`crate::swap_chains`]); `None` turns it off.
+    pub swap_chains: Option<crate::swap_chains::SwapChainOptions>,
     /// Dropping the template's rigid pairs that the voted names show to be loose in this trial, for the passes
     /// after the vote ([`crate::loose_pairs`]); `None` keeps them all.
     pub loose_pairs: Option<crate::loose_pairs::LoosePairOptions>,
@@ -96,6 +98,7 @@ impl Default for AutoOptions {
             link: Some(crate::linking::LinkOptions::default()),
             consistency: Some(crate::consistency::ConsistencyOptions::default()),
             sporadic: Some(crate::sporadic::SporadicOptions::default()),
+            swap_chains: Some(crate::swap_chains::SwapChainOptions::default()),
             loose_pairs: Some(crate::loose_pairs::LoosePairOptions::default()),
         }
     }
@@ -268,6 +271,9 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
             && crate::consistency::improve(model, &obs, &mut frag_names, co) > 0
         {
             crate::tracking::name_leftovers(model, &obs, &mut frag_names, &options.leftovers);
+        }
+        if let Some(sc) = &options.swap_chains {
+            crate::swap_chains::swap_chains(model, &obs, &mut frag_names, sc);
         }
         if let Some(so) = &options.sporadic {
             crate::sporadic::withdraw(&obs, &mut frag_names, model.len(), so);

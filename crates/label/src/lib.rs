@@ -11,8 +11,8 @@
 //! - [`boot`]: labelling a frame with nothing known; [`assignment`]: optimal matching with a "no label" option;
 //!   [`tracking`]: frame-to-frame tracking, fragment votes and swap splits; [`consistency`]: whole-trial
 //!   local search on the fragment names; [`loose_pairs`]: rigid pairs refined from the trial itself;
-//!   [`sporadic`]: names withdrawn that the trial shows only in a few short fragments; [`report`]: the quality
-//!   report;
+//!   [`swap_chains`]: two names swapped back along chains of fragments; [`sporadic`]: names withdrawn that
+//!   the trial shows only in a few short fragments; [`report`]: the quality report;
 //!   [`auto`]: the whole robust pipeline.
 #![deny(clippy::unwrap_used)]
 
@@ -29,6 +29,7 @@ pub mod paper;
 pub mod registration;
 pub mod report;
 pub mod sporadic;
+pub mod swap_chains;
 pub mod synthetic;
 pub mod template;
 pub mod tracking;

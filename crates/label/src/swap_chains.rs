@@ -1,0 +1,304 @@
+//! Two names swapped along chains of fragments.
+//!
+//! When two nearby markers are lost together (a heel and a toe in a fast turn of the foot, two wrist markers)
+//! they can come back with each other's names, and stay swapped over several fragments of each: the occlusions
+//! and breaks cut the two markers' trajectories at different frames. Renaming any one fragment alone gives one name
+//! twice in some frame, so the moves of [`crate::consistency`], which rename a fragment and the holders it
+//! displaces, do not reach it. Swapping the two names on a whole *chain* does: starting from one fragment holding
+//! one of the names, every fragment holding either name whose span overlaps a fragment already in the chain. No
+//! fragment outside the chain overlaps one inside it under those names, so the swap never names a marker twice in
+//! a frame. A swap is kept when the chain's fragments then fit the template's pair distances to the other markers
+//! clearly better: most of its checks that failed pass.
+
+use crate::boot::BodyModel;
+use crate::tracking::Observations;
+
+/// Options of [`swap_chains`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SwapChainOptions {
+    /// Frames sampled per fragment for its score, at most.
+    pub samples: usize,
+    /// The swap must lower the chain's error per check by this much, and to at most half.
+    pub margin: f64,
+    /// Checks made, at least, under the names as they are and swapped.
+    pub min_checks: usize,
+    /// Passes over all name pairs, at most (each pass after the first only when the one before swapped).
+    pub rounds: usize,
+}
+
+impl Default for SwapChainOptions {
+    fn default() -> Self {
+        SwapChainOptions {
+            samples: 24,
+            margin: 0.1,
+            min_checks: 100,
+            rounds: 3,
+        }
+    }
+}
+
+/// No observation.
+const NONE: usize = usize::MAX;
+
+/// One checked pair: the other marker and the distance bounds (millimetres) with the slack a distance outside
+/// them is measured in (as [`crate::consistency`] measures it).
+struct Check {
+    other: usize,
+    lo: f64,
+    hi: f64,
+    slack: f64,
+}
+
+/// The pairs checked for each marker: its neighbours' bounds (the range the calibration saw, widened).
+fn checks(model: &BodyModel) -> Vec<Vec<Check>> {
+    let n = model.len();
+    model
+        .neighbour_pairs()
+        .into_iter()
+        .enumerate()
+        .map(|(i, list)| {
+            list.into_iter()
+                .map(|(k, mid, _)| {
+                    let (lo, hi) = model.bounds[i * n + k];
+                    Check {
+                        other: k,
+                        lo,
+                        hi,
+                        slack: 5.0 + 0.1 * mid,
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Swaps names along chains of fragments where that fits the template clearly better (see the module docs);
+/// `names` indexed by fragment id. Returns the number of chains swapped.
+pub fn swap_chains(
+    model: &BodyModel,
+    obs: &Observations,
+    names: &mut [Option<u32>],
+    opts: &SwapChainOptions,
+) -> usize {
+    let n = model.len();
+    let nf = names.len();
+    // A standing template's bounds are one pose plus a tolerance, and its rigid groups take in markers of two
+    // bones (HC002D's shank and foot): errors against them come from the motion as much as from the names, and
+    // swapping on them lost 2 points of the static-calibrated turn.
+    if n < 3 || nf == 0 || !model.dynamic {
+        return 0;
+    }
+    let frames = obs.frames;
+    let frag_obs = obs.by_fragment(nf);
+    let span: Vec<(usize, usize)> = frag_obs
+        .iter()
+        .map(|l| match (l.first(), l.last()) {
+            (Some(a), Some(b)) => (a.0, b.0),
+            _ => (1, 0),
+        })
+        .collect();
+    let samples: Vec<Vec<(usize, usize)>> = frag_obs
+        .iter()
+        .map(|l| {
+            let step = l.len().div_ceil(opts.samples.max(1)).max(1);
+            l.iter().copied().step_by(step).collect()
+        })
+        .collect();
+    let checks = checks(model);
+    let mut holder = vec![NONE; frames * n];
+    let mut held_by: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (g, name) in names.iter().enumerate() {
+        if let Some(i) = name.map(|i| i as usize) {
+            held_by[i].push(g);
+            for &(f, k) in &frag_obs[g] {
+                holder[f * n + i] = k;
+            }
+        }
+    }
+    // The error of fragment g as marker i against the holders of every marker but `skip` (the other name of
+    // the pair: their distance is the same either way round): nothing for a check inside the bounds,
+    // 1 + excess/slack (at most 4) outside. Only errors count: two markers a few centimetres apart both pass
+    // most checks under either name, and the number passing moves with the ghosts nearby. Returns (error, checks
+    // made).
+    let score = |holder: &[usize], g: usize, i: usize, skip: usize| -> (f64, usize) {
+        let (mut s, mut made) = (0.0, 0);
+        for &(f, k) in &samples[g] {
+            let p = obs.points[k];
+            for c in &checks[i] {
+                if c.other == skip {
+                    continue;
+                }
+                let h = holder[f * n + c.other];
+                if h == NONE {
+                    continue;
+                }
+                let d = (p - obs.points[h]).norm();
+                let excess = (c.lo - d).max(d - c.hi);
+                made += 1;
+                if excess > 0.0 {
+                    s += (1.0 + excess / c.slack).min(4.0);
+                }
+            }
+        }
+        (s, made)
+    };
+    let mut swapped = 0;
+    let mut in_chain = vec![false; nf];
+    for _ in 0..opts.rounds.max(1) {
+        let before = swapped;
+        for a in 0..n {
+            for c in &checks[a] {
+                let b = c.other;
+                if b <= a {
+                    continue; // each pair once
+                }
+                // Every chain of fragments holding a or b, grown from each fragment not yet in a chain.
+                let mut pool: Vec<usize> = held_by[a].iter().chain(&held_by[b]).copied().collect();
+                pool.sort_by_key(|&g| span[g].0);
+                in_chain.iter_mut().for_each(|x| *x = false);
+                for &seed in &pool {
+                    if in_chain[seed] {
+                        continue;
+                    }
+                    // The pool sorted by first frame: a chain is a run of fragments whose spans overlap the union
+                    // of those before them.
+                    let mut chain = vec![seed];
+                    in_chain[seed] = true;
+                    let mut end = span[seed].1;
+                    for &g in &pool {
+                        if in_chain[g] || span[g].0 < span[seed].0 {
+                            continue;
+                        }
+                        if span[g].0 > end {
+                            break;
+                        }
+                        in_chain[g] = true;
+                        chain.push(g);
+                        end = end.max(span[g].1);
+                    }
+                    // Both names must be in the chain: a chain of one name's fragments only would just rename.
+                    let has = |x: usize| chain.iter().any(|&g| names[g] == Some(x as u32));
+                    if !has(a) || !has(b) {
+                        continue;
+                    }
+                    let (mut now, mut then) = ((0.0, 0usize), (0.0, 0usize));
+                    for &g in &chain {
+                        let (i, j) = if names[g] == Some(a as u32) {
+                            (a, b)
+                        } else {
+                            (b, a)
+                        };
+                        let (s, m) = score(&holder, g, i, j);
+                        let (t, u) = score(&holder, g, j, i);
+                        now = (now.0 + s, now.1 + m);
+                        then = (then.0 + t, then.1 + u);
+                    }
+                    // Errors per check made, under the names as they are and swapped. Both must rest on enough
+                    // checks: where few markers are in view (a subject at the edge of the volume) the names around
+                    // are the least sure, and a name whose neighbours are all out of view fails no check at all.
+                    if now.1.min(then.1) < opts.min_checks {
+                        continue;
+                    }
+                    let (rate_now, rate_then) = (now.0 / now.1 as f64, then.0 / then.1 as f64);
+                    if rate_then > 0.5 * rate_now || rate_now - rate_then <= opts.margin {
+                        continue;
+                    }
+                    for &g in &chain {
+                        let (i, j) = if names[g] == Some(a as u32) {
+                            (a, b)
+                        } else {
+                            (b, a)
+                        };
+                        names[g] = Some(j as u32);
+                        for &(f, k) in &frag_obs[g] {
+                            holder[f * n + j] = k;
+                            if holder[f * n + i] == k {
+                                holder[f * n + i] = NONE;
+                            }
+                        }
+                    }
+                    held_by[a].clear();
+                    held_by[b].clear();
+                    for (g, name) in names.iter().enumerate() {
+                        match name.map(|x| x as usize) {
+                            Some(x) if x == a => held_by[a].push(g),
+                            Some(x) if x == b => held_by[b].push(g),
+                            _ => {}
+                        }
+                    }
+                    swapped += 1;
+                }
+            }
+        }
+        if swapped == before {
+            break;
+        }
+    }
+    swapped
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibration::{CalibrateOptions, calibrate};
+    use crate::synthetic::{TurningOptions, labelled_turning_figure};
+
+    #[test]
+    fn two_names_swapped_across_unaligned_fragments_are_swapped_back() {
+        let trial = labelled_turning_figure(&TurningOptions {
+            occlusion: 0.0,
+            swing_deg: 45.0,
+            ..TurningOptions::default()
+        });
+        let template = calibrate(&trial, &CalibrateOptions::default()).expect("calibrates");
+        let mut model = BodyModel::new(&template);
+        // Most of the 14 markers' pairs are on the rigid trunk and head, so the median-range rule does not call
+        // this template one from motion; its bounds are still the ranges the swinging limbs took.
+        assert!(!model.dynamic);
+        model.dynamic = true;
+        let (nt, frames) = (trial.markers(), trial.frames());
+        let col = |m: &str| trial.index_of(m).expect("a marker of the figure");
+        let (shank, ankle) = (col("LSHN"), col("LANK"));
+        // Every column one fragment, but the shank's broken in thirds and the ankle's in halves (ids after the
+        // columns'): no frame where both break, so no single fragment can be renamed alone (the consistency
+        // search leaves this labelling as it is).
+        let mut obs = Observations {
+            frames,
+            start: vec![0],
+            ..Default::default()
+        };
+        for f in 0..frames {
+            for t in 0..nt {
+                if let Some(p) = trial.get(f, t) {
+                    obs.points.push(p);
+                    obs.fragment.push(match t {
+                        t if t == shank => (nt + (3 * f / frames)) as u32,
+                        t if t == ankle => (nt + 3 + (2 * f / frames)) as u32,
+                        t => t as u32,
+                    });
+                }
+            }
+            obs.start.push(obs.points.len());
+        }
+        let id = |m: &str| model.names.iter().position(|x| x == m).map(|i| i as u32);
+        let mut right: Vec<Option<u32>> = (0..nt).map(|t| id(&trial.labels[t])).collect();
+        right[shank] = None;
+        right[ankle] = None;
+        right.extend([id("LSHN"); 3]);
+        right.extend([id("LANK"); 2]);
+        let mut names = right.clone();
+        names[nt..nt + 3].fill(id("LANK"));
+        names[nt + 3..].fill(id("LSHN"));
+        // The figure's 14 markers give the shank and the ankle only 46 checks over the trial: fewer than a full
+        // marker set's 100.
+        let opts = SwapChainOptions {
+            min_checks: 40,
+            ..SwapChainOptions::default()
+        };
+        assert_eq!(swap_chains(&model, &obs, &mut names, &opts), 1);
+        assert_eq!(names, right);
+        // A right labelling is left as it is.
+        assert_eq!(swap_chains(&model, &obs, &mut names, &opts), 0);
+        assert_eq!(names, right);
+    }
+}
