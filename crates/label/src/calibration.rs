@@ -45,6 +45,13 @@ pub struct CalibrateOptions {
     pub proximity_mm: f64,
     /// Most frames used for statistics (evenly spaced); keeps long trials quick.
     pub max_frames: usize,
+    /// Share of each pair's distances, at each end, left out of its bounds (its min and max): a lab's labelling
+    /// has the odd frame with two names swapped (the tennis serve of Kinetics Toolkit has its right wrist and
+    /// finger markers 43 mm apart in one frame, 96–106 mm in 98 % of them), and one such frame would set a
+    /// bound for the whole template. 0.01, chosen from 0.005, 0.01 and 0.02 (all better than none on the
+    /// self-calibrated evaluation); the bounds are widened by 5 mm + 10 % afterwards, which covers real extremes
+    /// held for fewer frames.
+    pub bounds_trim: f64,
 }
 
 impl Default for CalibrateOptions {
@@ -59,6 +66,7 @@ impl Default for CalibrateOptions {
             static_rigid_share: 0.9,
             proximity_mm: 250.0,
             max_frames: 1000,
+            bounds_trim: 0.01,
         }
     }
 }
@@ -174,7 +182,8 @@ pub fn calibrate_with_report(
     let frames: Vec<usize> = (0..sub.frames()).step_by(step).collect();
 
     // 3. Pair statistics (needed by 2 and 4).
-    let stats = pair_stats(&sub, &frames);
+    let mut stats = pair_stats(&sub, &frames);
+    trim_bounds(&sub, &frames, &mut stats, opts.bounds_trim);
 
     // 2. Reference frame.
     let reference_frame = choose_reference(&sub, &frames, &stats);
@@ -421,6 +430,35 @@ impl PairStat {
 fn pair_index(m: usize, a: usize, b: usize) -> usize {
     let (a, b) = if a < b { (a, b) } else { (b, a) };
     a * (2 * m - a - 1) / 2 + (b - a - 1)
+}
+
+/// Replaces each pair's min and max by the `trim` and `1 − trim` quantiles of its distances over `frames` (the
+/// sample of that rank; [`CalibrateOptions::bounds_trim`] says why).
+fn trim_bounds(t: &Trial, frames: &[usize], stats: &mut [PairStat], trim: f64) {
+    if trim <= 0.0 {
+        return;
+    }
+    let m = t.markers();
+    let mut d: Vec<Vec<f32>> = vec![Vec::new(); stats.len()];
+    for &f in frames {
+        let pts = t.frame(f);
+        for a in 0..m {
+            let Some(pa) = pts[a] else { continue };
+            for b in a + 1..m {
+                let Some(pb) = pts[b] else { continue };
+                d[pair_index(m, a, b)].push((pa - pb).norm() as f32);
+            }
+        }
+    }
+    for (s, v) in stats.iter_mut().zip(d.iter_mut()) {
+        if v.len() < 2 {
+            continue;
+        }
+        v.sort_by(f32::total_cmp);
+        let k = ((trim * v.len() as f64) as usize).min(v.len() - 1);
+        s.min = f64::from(v[k]);
+        s.max = f64::from(v[v.len() - 1 - k]);
+    }
 }
 
 fn pair_stats(t: &Trial, frames: &[usize]) -> Vec<PairStat> {
@@ -674,6 +712,47 @@ mod tests {
         // Rigid pairs have a small sd, pairs across the swinging hip a large one.
         assert!(t.distance("LTHI", "LANK").unwrap().sd_mm < 3.0);
         assert!(t.distance("LANK", "RANK").unwrap().sd_mm > 30.0);
+    }
+
+    #[test]
+    fn one_frame_with_two_names_swapped_does_not_set_the_bounds() {
+        let mut trial =
+            crate::synthetic::labelled_turning_figure(&crate::synthetic::TurningOptions {
+                frames: 240,
+                ..Default::default()
+            });
+        let (wrist, elbow) = (
+            trial.index_of("LWA").expect("LWA"),
+            trial.index_of("LELB").expect("LELB"),
+        );
+        let clean = calibrate(&trial, &CalibrateOptions::default()).expect("calibrates");
+        let d = |t: &Template| t.distance("LWA", "LSHO").expect("a pair").clone();
+        // The lab's labelling swaps the wrist and elbow names in one frame: the wrist's distance to the shoulder
+        // there is the elbow's.
+        let (pw, pe) = (trial.get(100, wrist), trial.get(100, elbow));
+        trial.set(100, wrist, pe);
+        trial.set(100, elbow, pw);
+        let swapped = calibrate(&trial, &CalibrateOptions::default()).expect("calibrates");
+        assert!(
+            d(&swapped).min_mm >= d(&clean).min_mm - 1.0,
+            "{:?} {:?}",
+            d(&swapped),
+            d(&clean)
+        );
+        // Without the trimming, that one frame is the pair's minimum.
+        let untrimmed = calibrate(
+            &trial,
+            &CalibrateOptions {
+                bounds_trim: 0.0,
+                ..CalibrateOptions::default()
+            },
+        )
+        .expect("calibrates");
+        assert!(
+            d(&untrimmed).min_mm < d(&clean).min_mm - 50.0,
+            "{:?}",
+            d(&untrimmed)
+        );
     }
 
     #[test]
