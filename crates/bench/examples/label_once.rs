@@ -1,0 +1,73 @@
+//! Labels one shared trial once under the `soma` protocol, as the `label_soma_*` benches do, for instruction
+//! counts that do not move with the machine's load (wall-clock runs here move 10–30 %):
+//!
+//! `valgrind --tool=callgrind --toggle-collect='*assign_with_model*' target/release/examples/label_once 39`
+//!
+//! The argument names the bench: 34, points_34, 39 or 42. Calibrating and corrupting the trial are outside
+//! `assign_with_model`, so `--toggle-collect` counts the labelling alone. It prints a digest of the labels, so
+//! that a speed change which moves a result shows here too.
+
+use eval::{CorruptOptions, InputForm, Protocol, corrupt};
+use label::auto::{AutoOptions, InputKind, assign_with_model};
+use label::boot::BodyModel;
+use label::calibration::{CalibrateOptions, calibrate};
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let which = std::env::args().nth(1).unwrap_or_else(|| "39".into());
+    let (name, form) = match which.as_str() {
+        "34" => (
+            "opensim-core--OpenSim__Tests__shared__walking5.c3d",
+            InputForm::Tracklets,
+        ),
+        "points_34" => (
+            "opensim-core--OpenSim__Tests__shared__walking5.c3d",
+            InputForm::Points,
+        ),
+        "39" => (
+            "kineticstoolkit--data__kinematics_tennis_serve.c3d",
+            InputForm::Tracklets,
+        ),
+        "42" => (
+            "opensim-core--OpenSim__Common__Test__dataWithNaNsWithSpaces.trc",
+            InputForm::Tracklets,
+        ),
+        other => {
+            eprintln!("unknown bench {other}: 34, points_34, 39 or 42");
+            return ExitCode::FAILURE;
+        }
+    };
+    let t = mocap_io::load(&fixtures::trial(name))
+        .expect("reading a shared trial")
+        .trial;
+    let template = calibrate(&t, &CalibrateOptions::default()).expect("calibrating a shared trial");
+    let names: Vec<String> = template.marker_names().map(String::from).collect();
+    let options = CorruptOptions {
+        protocol: Protocol::Soma,
+        input: form,
+        up: template.up,
+        ..Default::default()
+    };
+    let input = corrupt(&t, &names, &options).input;
+    let model = BodyModel::new(&template);
+    let auto = AutoOptions {
+        input: match form {
+            InputForm::Points => InputKind::Points,
+            _ => InputKind::Tracklets,
+        },
+        ..Default::default()
+    };
+    let labels = assign_with_model(&input, &model, &auto);
+    // Everything but the time taken, as one digest.
+    let mut labels = labels;
+    labels.seconds = 0.0;
+    let mut digest = std::hash::DefaultHasher::new();
+    std::hash::Hash::hash(&format!("{labels:?}"), &mut digest);
+    println!(
+        "labels {:016x}: {} named, {} fragments",
+        std::hash::Hasher::finish(&digest),
+        labels.names.iter().flatten().count(),
+        labels.fragments
+    );
+    ExitCode::SUCCESS
+}
