@@ -270,6 +270,21 @@ const TRUST_SAMPLES: usize = 5;
 /// Most entries of the quick-score cache (24 bytes each: 96 MB).
 const QUICK_CACHE_ENTRIES: usize = 4 << 20;
 const TRUST_MM: f64 = 5.0;
+/// Most check terms kept for scores before a move (16 bytes each: 16 MB), after which they are all dropped and
+/// made again as needed; the scores are the same either way.
+const KEPT_TERMS: usize = 1 << 20;
+
+/// Where one fragment's checks under its current name are kept (see `before_score` in [`improve`]): its terms
+/// and the fragments they are made against, as ranges of the shared arenas of one epoch, and their plain sum.
+#[derive(Debug, Clone, Copy, Default)]
+struct Kept {
+    /// The fragment's stamp when they were made, 0 for none.
+    stamp: u32,
+    epoch: u32,
+    terms: (usize, usize),
+    against: (usize, usize),
+    alone: f64,
+}
 
 /// Improves the fragment names in place (see the module docs). Returns how many moves were made.
 pub fn improve(
@@ -533,6 +548,103 @@ pub fn improve(
     let quick = |holder: &[usize], stamp: &[u32], g: usize, i: usize| {
         quick_at(holder, stamp, g, i, 4, true)
     };
+    // `local` before a move, from kept checks. Every move of a visit is scored against the same state, and a
+    // fragment is in the moves of many visits (g in all of its own, a long holder in those of each fragment beside
+    // it), so each fragment's checks under its name are kept: the value each adds, in `local`'s order, and the
+    // fragment it is made against (its value counts half when that fragment is in the move too), or none for a
+    // frame's orientation checks. Summed again in the same order they give `local`'s score to the bit; when none is
+    // against another fragment of the move, that sum is the one made when they were kept. A fragment's checks read
+    // what its quick scores read (`holder` in its samples' frames, and its name), so they stay exact while its
+    // stamp does. Scattered reads of `holder`, the points and the fragment ids, a root and the grading per check
+    // were half of the whole search on the tennis serve.
+    let mut kept: Vec<Kept> = vec![Kept::default(); nf];
+    let mut kept_terms: Vec<(f64, u32)> = Vec::new();
+    let mut kept_against: Vec<u32> = Vec::new();
+    let mut epoch: u32 = 1;
+    // The fragments already in the list being made: `seen[x] == fills` (a lookup per check instead of a scan).
+    let mut seen: Vec<u32> = vec![0; nf];
+    let mut fills: u32 = 0;
+    let mut before_score = |holder: &[usize],
+                            names: &[Option<u32>],
+                            set: &[usize],
+                            member: &[bool],
+                            stamp: &[u32]|
+     -> f64 {
+        let mut total = 0.0;
+        for &c in set {
+            let Some(i) = names[c].map(|x| x as usize) else {
+                continue;
+            };
+            let e = kept[c];
+            let s = if e.epoch == epoch && e.stamp == stamp[c] {
+                let halved = kept_against[e.against.0..e.against.1]
+                    .iter()
+                    .any(|&x| member[x as usize]);
+                if halved {
+                    let mut s = 0.0;
+                    for &(v, fh) in &kept_terms[e.terms.0..e.terms.1] {
+                        s += if fh != u32::MAX && member[fh as usize] {
+                            0.5 * v
+                        } else {
+                            v
+                        };
+                    }
+                    s
+                } else {
+                    e.alone
+                }
+            } else {
+                // `local`'s loop, keeping its terms on the way.
+                if kept_terms.len() >= KEPT_TERMS {
+                    kept_terms.clear();
+                    kept_against.clear();
+                    epoch += 1;
+                }
+                if fills == u32::MAX {
+                    seen.iter_mut().for_each(|x| *x = 0);
+                    fills = 0;
+                }
+                fills += 1;
+                let (start, from) = (kept_terms.len(), kept_against.len());
+                let (mut s, mut alone) = (0.0, 0.0);
+                for &(f, k) in &samples[c] {
+                    let p = obs.points[k];
+                    for pair in &near[i] {
+                        let h = holder[f * n + pair.other];
+                        if h == NONE {
+                            continue;
+                        }
+                        let fh = frag(h);
+                        if fh == c {
+                            continue;
+                        }
+                        let v = pair_score(pair, (p - obs.points[h]).norm());
+                        s += if member[fh] { 0.5 * v } else { v };
+                        alone += v;
+                        kept_terms.push((v, fh as u32));
+                        if seen[fh] != fills {
+                            seen[fh] = fills;
+                            kept_against.push(fh as u32);
+                        }
+                    }
+                    let v = chiral(holder, f, &p, i).0;
+                    s += v;
+                    alone += v;
+                    kept_terms.push((v, u32::MAX));
+                }
+                kept[c] = Kept {
+                    stamp: stamp[c],
+                    epoch,
+                    terms: (start, kept_terms.len()),
+                    against: (from, kept_against.len()),
+                    alone,
+                };
+                s
+            };
+            total += s * sample_weight[c];
+        }
+        total
+    };
     // Whether name d is free over fragment o's whole life once the fragments `vacating` give up theirs.
     let free_over = |holder: &[usize], o: usize, d: usize, vacating: &[usize]| {
         frag_obs[o].iter().all(|&(f, _)| {
@@ -570,8 +682,6 @@ pub fn improve(
     // Scratch of `consider`, kept across calls: the moved fragments, their names before, and their flags.
     let (mut set, mut old): (Vec<usize>, Move) = (Vec::new(), Vec::new());
     let mut member = vec![false; nf];
-    // Scores before a move, by the fragments moved, within one fragment's visit.
-    let mut before_cache: Vec<(Vec<usize>, f64)> = Vec::new();
     for _ in 0..opts.sweeps {
         let mut moved = 0;
         changed.clear();
@@ -603,23 +713,13 @@ pub fn improve(
             }
             quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
             let mut best: Option<(f64, Move)> = None;
-            before_cache.clear();
             let mut consider = |holder: &mut [usize], names: &mut [Option<u32>], change: Move| {
                 set.clear();
                 set.extend(change.iter().map(|c| c.0));
                 for &c in set.iter() {
                     member[c] = true;
                 }
-                // The state is the same at every move of this visit (each is undone after scoring), so the score
-                // before a move of the same fragments, in the same order, is the one already computed.
-                let before = match before_cache.iter().find(|e| e.0 == set) {
-                    Some(e) => e.1,
-                    None => {
-                        let v = local(holder, names, &set, &member);
-                        before_cache.push((set.clone(), v));
-                        v
-                    }
-                };
+                let before = before_score(holder, names, &set, &member, &quick_stamp);
                 old.clear();
                 old.extend(set.iter().map(|&c| (c, names[c])));
                 for &(c, _) in &change {
