@@ -44,7 +44,14 @@ impl Observations {
 
     /// The (frame, observation index) pairs of each of the first `nf` fragments, in frame order.
     pub fn by_fragment(&self, nf: usize) -> Vec<Vec<(usize, usize)>> {
-        let mut out: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nf];
+        // Each list made at its final size: grown one push at a time, their reallocations were most of the cost.
+        let mut len = vec![0usize; nf];
+        for &g in &self.fragment {
+            if g != NO_FRAGMENT && (g as usize) < nf {
+                len[g as usize] += 1;
+            }
+        }
+        let mut out: Vec<Vec<(usize, usize)>> = len.into_iter().map(Vec::with_capacity).collect();
         for f in 0..self.frames {
             for k in self.frame(f) {
                 let g = self.fragment[k];
