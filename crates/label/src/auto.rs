@@ -448,8 +448,9 @@ pub fn jump_threshold(trial: &Trial, floor: f64) -> f64 {
     if acc.is_empty() {
         return floor;
     }
-    acc.sort_by(f64::total_cmp);
-    let q99 = acc[((acc.len() - 1) as f64 * 0.99) as usize];
+    // The element a full sort would put there (a total order has one), without sorting up to 50 000 values.
+    let at = ((acc.len() - 1) as f64 * 0.99) as usize;
+    let q99 = *acc.select_nth_unstable_by(at, f64::total_cmp).1;
     floor.max(3.0 * q99)
 }
 
