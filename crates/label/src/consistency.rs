@@ -61,8 +61,30 @@ impl Default for ConsistencyOptions {
     }
 }
 
+/// Who holds a marker in a frame: the observation and its fragment side by side, so that a pair check reads the
+/// fragment from the slot it already has instead of from the observations' fragment ids elsewhere in memory.
+/// (Indices as u32, as the fragment ids already are: 2³² observations would be 96 GB of points.)
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Held {
+    obs: u32,
+    frag: u32,
+}
+
+impl Held {
+    fn obs(self) -> usize {
+        self.obs as usize
+    }
+
+    fn frag(self) -> usize {
+        self.frag as usize
+    }
+}
+
 /// No observation.
-const NONE: usize = usize::MAX;
+const NONE: Held = Held {
+    obs: u32::MAX,
+    frag: u32::MAX,
+};
 
 /// An orientation check of marker `i`: two markers rigidly tied to it (`a`, `b`) and a far marker `c` well off
 /// their plane, with the signed volume of (i, a, b, c) in the reference pose. Pair distances are the same for a
@@ -363,11 +385,13 @@ pub fn improve(
     for (g, list) in frag_obs.iter().enumerate() {
         if let Some(i) = names[g] {
             for &(f, k) in list {
-                holder[f * n + i as usize] = k;
+                holder[f * n + i as usize] = Held {
+                    obs: k as u32,
+                    frag: g as u32,
+                };
             }
         }
     }
-    let frag = |k: usize| obs.fragment[k] as usize;
     // The calibration's spread is trusted for a pair only where the trial, as named so far, agrees with its mean: a
     // template from another session (markers put back elsewhere, another subject's proportions) has pairs whose
     // distances sit off the calibrated mean, and grading them sharply turns noise into evidence.
@@ -383,7 +407,7 @@ pub fn improve(
                 for f in (0..frames).step_by(step) {
                     let (a, b) = (holder[f * n + i], holder[f * n + p.other]);
                     if a != NONE && b != NONE {
-                        d.push((obs.points[a] - obs.points[b]).norm());
+                        d.push((obs.points[a.obs()] - obs.points[b.obs()]).norm());
                     }
                 }
                 let trusted = d.len() >= TRUST_SAMPLES && {
@@ -409,7 +433,7 @@ pub fn improve(
     };
     // Orientation checks of marker i at p in frame f: +w for each of its tetrahedra whose volume has the
     // reference's sign, -2w for each whose sign is flipped (a mirror image); near-flat ones say nothing.
-    let chiral = |holder: &[usize], f: usize, p: &nalgebra::Point3<f64>, i: usize| -> (f64, f64) {
+    let chiral = |holder: &[Held], f: usize, p: &nalgebra::Point3<f64>, i: usize| -> (f64, f64) {
         let (mut s, mut top) = (0.0, 0.0);
         for t in &tetra[i] {
             let (ha, hb, hc) = (
@@ -420,8 +444,12 @@ pub fn improve(
             if ha == NONE || hb == NONE || hc == NONE {
                 continue;
             }
-            let Some(agrees) = t.agrees(p, &obs.points[ha], &obs.points[hb], &obs.points[hc])
-            else {
+            let Some(agrees) = t.agrees(
+                p,
+                &obs.points[ha.obs()],
+                &obs.points[hb.obs()],
+                &obs.points[hc.obs()],
+            ) else {
                 continue;
             };
             top += opts.chirality;
@@ -458,7 +486,7 @@ pub fn improve(
     let pair_score = |p: &Pair, d: f64| pair_score_with(p, d, true);
     // Score of fragments `set` under the current `holder`/`names`; pairs inside the set count half from each side.
     // `member` flags the fragments of `set` (a lookup per pair instead of a scan of the set).
-    let local = |holder: &[usize], names: &[Option<u32>], set: &[usize], member: &[bool]| -> f64 {
+    let local = |holder: &[Held], names: &[Option<u32>], set: &[usize], member: &[bool]| -> f64 {
         let mut total = 0.0;
         for &c in set {
             let Some(i) = names[c].map(|x| x as usize) else {
@@ -472,11 +500,11 @@ pub fn improve(
                     if h == NONE {
                         continue;
                     }
-                    let fh = frag(h);
+                    let fh = h.frag();
                     if fh == c {
                         continue;
                     }
-                    let v = pair_score(pair, (p - obs.points[h]).norm());
+                    let v = pair_score(pair, (p - obs.points[h.obs()]).norm());
                     s += if member[fh] { 0.5 * v } else { v };
                 }
                 s += chiral(holder, f, &p, i).0;
@@ -488,7 +516,7 @@ pub fn improve(
     // A quick score of fragment g as marker i at a few frames, against the current holders, and the best it
     // could be (every pair checked passing).
     let quick_raw =
-        |holder: &[usize], g: usize, i: usize, frames: usize, sharp: bool| -> (f64, f64) {
+        |holder: &[Held], g: usize, i: usize, frames: usize, sharp: bool| -> (f64, f64) {
             let list = &samples[g];
             let step = (list.len() / frames).max(1);
             let (mut s, mut top) = (0.0, 0.0);
@@ -496,10 +524,10 @@ pub fn improve(
                 let p = obs.points[k];
                 for pair in &near[i] {
                     let h = holder[f * n + pair.other];
-                    if h == NONE || frag(h) == g {
+                    if h == NONE || h.frag() == g {
                         continue;
                     }
-                    s += pair_score_with(pair, (p - obs.points[h]).norm(), sharp);
+                    s += pair_score_with(pair, (p - obs.points[h.obs()]).norm(), sharp);
                     top += pair.weight;
                 }
                 let (cs, ct) = chiral(holder, f, &p, i);
@@ -520,7 +548,7 @@ pub fn improve(
     let cached = 3 * nf * n <= QUICK_CACHE_ENTRIES;
     let quick_cache: Vec<std::cell::Cell<(u32, f64, f64)>> =
         vec![std::cell::Cell::new((0, 0.0, 0.0)); if cached { 3 * nf * n } else { 0 }];
-    let quick_at = |holder: &[usize],
+    let quick_at = |holder: &[Held],
                     stamp: &[u32],
                     g: usize,
                     i: usize,
@@ -545,9 +573,8 @@ pub fn improve(
         entry.set((stamp[g], s, top));
         (s, top)
     };
-    let quick = |holder: &[usize], stamp: &[u32], g: usize, i: usize| {
-        quick_at(holder, stamp, g, i, 4, true)
-    };
+    let quick =
+        |holder: &[Held], stamp: &[u32], g: usize, i: usize| quick_at(holder, stamp, g, i, 4, true);
     // `local` before a move, from kept checks. Every move of a visit is scored against the same state, and a
     // fragment is in the moves of many visits (g in all of its own, a long holder in those of each fragment beside
     // it), so each fragment's checks under its name are kept: the value each adds, in `local`'s order, and the
@@ -564,7 +591,7 @@ pub fn improve(
     // The fragments already in the list being made: `seen[x] == fills` (a lookup per check instead of a scan).
     let mut seen: Vec<u32> = vec![0; nf];
     let mut fills: u32 = 0;
-    let mut before_score = |holder: &[usize],
+    let mut before_score = |holder: &[Held],
                             names: &[Option<u32>],
                             set: &[usize],
                             member: &[bool],
@@ -614,11 +641,11 @@ pub fn improve(
                         if h == NONE {
                             continue;
                         }
-                        let fh = frag(h);
+                        let fh = h.frag();
                         if fh == c {
                             continue;
                         }
-                        let v = pair_score(pair, (p - obs.points[h]).norm());
+                        let v = pair_score(pair, (p - obs.points[h.obs()]).norm());
                         s += if member[fh] { 0.5 * v } else { v };
                         alone += v;
                         kept_terms.push((v, fh as u32));
@@ -646,16 +673,16 @@ pub fn improve(
         total
     };
     // Whether name d is free over fragment o's whole life once the fragments `vacating` give up theirs.
-    let free_over = |holder: &[usize], o: usize, d: usize, vacating: &[usize]| {
+    let free_over = |holder: &[Held], o: usize, d: usize, vacating: &[usize]| {
         frag_obs[o].iter().all(|&(f, _)| {
             let x = holder[f * n + d];
-            x == NONE || vacating.contains(&frag(x))
+            x == NONE || vacating.contains(&x.frag())
         })
     };
-    let set_name = |holder: &mut [usize], names: &mut [Option<u32>], g: usize, to: Option<u32>| {
+    let set_name = |holder: &mut [Held], names: &mut [Option<u32>], g: usize, to: Option<u32>| {
         if let Some(i) = names[g] {
             for &(f, k) in &frag_obs[g] {
-                if holder[f * n + i as usize] == k {
+                if holder[f * n + i as usize].obs() == k {
                     holder[f * n + i as usize] = NONE;
                 }
             }
@@ -663,7 +690,10 @@ pub fn improve(
         names[g] = to;
         if let Some(i) = to {
             for &(f, k) in &frag_obs[g] {
-                holder[f * n + i as usize] = k;
+                holder[f * n + i as usize] = Held {
+                    obs: k as u32,
+                    frag: g as u32,
+                };
             }
         }
     };
@@ -713,7 +743,7 @@ pub fn improve(
             }
             quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
             let mut best: Option<(f64, Move)> = None;
-            let mut consider = |holder: &mut [usize], names: &mut [Option<u32>], change: Move| {
+            let mut consider = |holder: &mut [Held], names: &mut [Option<u32>], change: Move| {
                 set.clear();
                 set.extend(change.iter().map(|c| c.0));
                 for &c in set.iter() {
@@ -763,8 +793,8 @@ pub fn improve(
                         }
                         for &(k, _) in perm {
                             let h = holder[f * n + k];
-                            if h != NONE && !set.contains(&frag(h)) {
-                                set.push(frag(h));
+                            if h != NONE && !set.contains(&h.frag()) {
+                                set.push(h.frag());
                             }
                         }
                     }
@@ -795,8 +825,8 @@ pub fn improve(
                 let mut holders: Vec<usize> = Vec::new();
                 for &(f, _) in &frag_obs[g] {
                     let h = holder[f * n + b];
-                    if h != NONE && !holders.contains(&frag(h)) {
-                        holders.push(frag(h));
+                    if h != NONE && !holders.contains(&h.frag()) {
+                        holders.push(h.frag());
                     }
                 }
                 let mut change: Move = vec![(g, Some(b as u32))];
@@ -825,11 +855,11 @@ pub fn improve(
                             for &(f, _) in &frag_obs[h] {
                                 let o = holder[f * n + c];
                                 if o != NONE
-                                    && frag(o) != g
-                                    && !holders.contains(&frag(o))
-                                    && !displaced.contains(&frag(o))
+                                    && o.frag() != g
+                                    && !holders.contains(&o.frag())
+                                    && !displaced.contains(&o.frag())
                                 {
-                                    displaced.push(frag(o));
+                                    displaced.push(o.frag());
                                 }
                             }
                         }
@@ -873,8 +903,9 @@ pub fn improve(
                         let mut change: Move = vec![(g, Some(b as u32)), (h, Some(c as u32))];
                         for &(f, _) in &frag_obs[h] {
                             let o = holder[f * n + c];
-                            if o != NONE && frag(o) != g && !change.iter().any(|x| x.0 == frag(o)) {
-                                change.push((frag(o), None));
+                            if o != NONE && o.frag() != g && !change.iter().any(|x| x.0 == o.frag())
+                            {
+                                change.push((o.frag(), None));
                             }
                         }
                         // One fragment displaced at the end of the chain may take a name free over its whole
