@@ -3,7 +3,7 @@
 //!
 //! `valgrind --tool=callgrind --toggle-collect='*assign_with_model*' target/release/examples/label_once 39`
 //!
-//! The argument names the bench: 34, points_34, 39 or 42. Calibrating and corrupting the trial are outside
+//! The argument names the bench: 34, points_34, 39 or 42; a second, a number of repeats to time. Calibrating and corrupting the trial are outside
 //! `assign_with_model`, so `--toggle-collect` counts the labelling alone. It prints a digest of the labels, so
 //! that a speed change which moves a result shows here too.
 
@@ -58,6 +58,25 @@ fn main() -> ExitCode {
         ..Default::default()
     };
     let labels = assign_with_model(&input, &model, &auto);
+    // An optional repeat count: the fastest of that many labellings, in frames per second (the least disturbed
+    // by whatever else the machine runs).
+    if let Some(times) = std::env::args()
+        .nth(2)
+        .and_then(|a| a.parse::<usize>().ok())
+    {
+        let fastest = (0..times)
+            .map(|_| {
+                let started = std::time::Instant::now();
+                std::hint::black_box(assign_with_model(&input, &model, &auto));
+                started.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min);
+        println!(
+            "fastest of {times}: {:.2} ms, {:.0} frames/s",
+            fastest * 1e3,
+            input.frames() as f64 / fastest
+        );
+    }
     // Everything but the time taken, as one digest.
     let mut labels = labels;
     labels.seconds = 0.0;
