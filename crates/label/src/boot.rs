@@ -74,6 +74,9 @@ pub struct BodyModel {
     /// ../shared/data, under 3 mm for the standing ones). Only then do `bounds` say how far apart two markers on
     /// different segments may be; a static trial's bounds are one pose's.
     pub dynamic: bool,
+    /// Dense `n × n`: whether two markers are under 450 mm apart in the reference pose ([`grow`]'s neighbours),
+    /// made once here rather than a root per missing marker and placed marker in every round of every boot.
+    reference_near: Vec<bool>,
 }
 
 /// Markers the global rotation search scores on, at most.
@@ -189,6 +192,9 @@ impl BodyModel {
                 bounds[b * n + a] = (lo, hi);
             }
         }
+        let reference_near = (0..n * n)
+            .map(|e| (reference[e / n] - reference[e % n]).norm() < 450.0)
+            .collect();
         BodyModel {
             names,
             reference,
@@ -206,6 +212,7 @@ impl BodyModel {
             grid_coarse,
             coarse,
             dynamic,
+            reference_near,
         }
     }
 
@@ -853,8 +860,7 @@ pub fn grow(
                 .iter()
                 .filter_map(|&(k, q)| {
                     let (lo, hi) = model.bounds[i * n + k];
-                    let mean = (model.reference[i] - model.reference[k]).norm();
-                    (lo.is_finite() && mean < 450.0).then_some((q, lo, hi))
+                    (lo.is_finite() && model.reference_near[i * n + k]).then_some((q, lo, hi))
                 })
                 .collect();
             if near.len() < 2 {
