@@ -146,6 +146,14 @@ pub fn swap_chains(
     let mut in_chain = vec![false; nf];
     for _ in 0..opts.rounds.max(1) {
         let before = swapped;
+        // Each fragment's error under its own name against every holder, as the round starts. A chain whose
+        // fragments all have none cannot gain (its error without the pair's own distance is none too), and most
+        // chains of a labelling that is nearly right are such: they are passed over without being scored both
+        // ways. A swap in the round can give a fragment an error after this was taken; the next round, which a
+        // swap brings, sees it.
+        let own: Vec<f64> = (0..nf)
+            .map(|g| names[g].map_or(0.0, |i| score(&holder, g, i as usize, NONE).0))
+            .collect();
         for a in 0..n {
             for c in &checks[a] {
                 let b = c.other;
@@ -181,22 +189,33 @@ pub fn swap_chains(
                     if !has(a) || !has(b) {
                         continue;
                     }
-                    let (mut now, mut then) = ((0.0, 0usize), (0.0, 0usize));
-                    for &g in &chain {
-                        let (i, j) = if names[g] == Some(a as u32) {
+                    if chain.iter().all(|&g| own[g] == 0.0) {
+                        continue;
+                    }
+                    let other = |g: usize| {
+                        if names[g] == Some(a as u32) {
                             (a, b)
                         } else {
                             (b, a)
-                        };
-                        let (s, m) = score(&holder, g, i, j);
-                        let (t, u) = score(&holder, g, j, i);
-                        now = (now.0 + s, now.1 + m);
-                        then = (then.0 + t, then.1 + u);
-                    }
+                        }
+                    };
                     // Errors per check made, under the names as they are and swapped. Both must rest on enough
                     // checks: where few markers are in view (a subject at the edge of the volume) the names around
                     // are the least sure, and a name whose neighbours are all out of view fails no check at all.
-                    if now.1.min(then.1) < opts.min_checks {
+                    let now = chain.iter().fold((0.0, 0usize), |(e, m), &g| {
+                        let (i, j) = other(g);
+                        let (s, k) = score(&holder, g, i, j);
+                        (e + s, m + k)
+                    });
+                    if now.1 < opts.min_checks || now.0 / (now.1 as f64) <= opts.margin {
+                        continue; // the swap could not gain enough, whatever its error
+                    }
+                    let then = chain.iter().fold((0.0, 0usize), |(e, m), &g| {
+                        let (i, j) = other(g);
+                        let (s, k) = score(&holder, g, j, i);
+                        (e + s, m + k)
+                    });
+                    if then.1 < opts.min_checks {
                         continue;
                     }
                     let (rate_now, rate_then) = (now.0 / now.1 as f64, then.0 / then.1 as f64);
