@@ -10,7 +10,10 @@
 
 use crate::tracking::Observations;
 
-/// When a name counts as sporadic ([`withdraw`]).
+/// When a name counts as sporadic ([`withdraw`]). The defaults, chosen from 15–25 frames and 5–15 %: on the
+/// self-calibrated evaluation and on S09 none of them withdraws any name; on the static-calibrated walk and turn
+/// (soma + yaw, seeds 1–5) the F1 is 98.7 % at 15 frames and 5 %, 99.4 % at these, 99.5 % at 25 frames and 15 %,
+/// the loosest, which was not taken for that.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SporadicOptions {
     /// A name held by a fragment this long (frames) is kept, whatever else.
@@ -24,8 +27,8 @@ pub struct SporadicOptions {
 impl Default for SporadicOptions {
     fn default() -> Self {
         SporadicOptions {
-            longest_frames: 15,
-            share: 0.05,
+            longest_frames: 20,
+            share: 0.1,
         }
     }
 }
@@ -94,8 +97,8 @@ mod tests {
     #[test]
     fn a_name_held_only_by_a_few_short_fragments_is_withdrawn() {
         // 1000 frames: marker 0 is seen throughout; marker 1 only in two ghost-like bursts of 6 and 3 frames;
-        // marker 2 once for 16 frames (a marker seen long enough to be real); marker 3 in 30 bursts of 5.
-        let mut spans = vec![0..1000, 100..106, 500..503, 700..716];
+        // marker 2 once for 25 frames (a marker seen long enough to be real); marker 3 in 30 bursts of 5.
+        let mut spans = vec![0..1000, 100..106, 500..503, 700..725];
         let mut names = vec![Some(0), Some(1), Some(1), Some(2)];
         for b in 0..30 {
             spans.push(b * 30..b * 30 + 5);
