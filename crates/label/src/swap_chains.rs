@@ -22,6 +22,8 @@ pub struct SwapChainOptions {
     pub margin: f64,
     /// Checks made, at least, under the names as they are and swapped.
     pub min_checks: usize,
+    /// Each marker is tried with this many of its nearest template neighbours.
+    pub partners: usize,
     /// Passes over all name pairs, at most (each pass after the first only when the one before swapped).
     pub rounds: usize,
 }
@@ -32,6 +34,7 @@ impl Default for SwapChainOptions {
             samples: 24,
             margin: 0.1,
             min_checks: 100,
+            partners: 6,
             rounds: 3,
         }
     }
@@ -105,6 +108,24 @@ pub fn swap_chains(
         })
         .collect();
     let checks = checks(model);
+    // The pairs tried: each marker with its nearest neighbours in the template. Names are confused between
+    // markers that are close (a heel and a toe, a wrist and a finger), and trying every pair in reach cost the
+    // pass most of its time.
+    let partners: Vec<Vec<usize>> = checks
+        .iter()
+        .map(|list| {
+            let mut by_distance: Vec<(f64, usize)> = list
+                .iter()
+                .map(|c| (0.5 * (c.lo + c.hi), c.other))
+                .collect();
+            by_distance.sort_by(|x, y| x.0.total_cmp(&y.0));
+            by_distance
+                .into_iter()
+                .take(opts.partners)
+                .map(|x| x.1)
+                .collect()
+        })
+        .collect();
     let mut holder = vec![NONE; frames * n];
     let mut held_by: Vec<Vec<usize>> = vec![Vec::new(); n];
     for (g, name) in names.iter().enumerate() {
@@ -155,9 +176,8 @@ pub fn swap_chains(
             .map(|g| names[g].map_or(0.0, |i| score(&holder, g, i as usize, NONE).0))
             .collect();
         for a in 0..n {
-            for c in &checks[a] {
-                let b = c.other;
-                if b <= a {
+            for &b in &partners[a] {
+                if b <= a && partners[b].contains(&a) {
                     continue; // each pair once
                 }
                 // Every chain of fragments holding a or b, grown from each fragment not yet in a chain.
