@@ -67,8 +67,11 @@ pub struct AutoOptions {
     /// Naming fragments tracking left without a name.
     pub leftovers: crate::tracking::LeftoverOptions,
     /// Independent boots spread over the trial that check the tracked fragment names
-    /// ([`crate::tracking::cross_check_boots`]); 0 turns the check off.
+    /// ([`crate::tracking::cross_check_boots`]), at most; 0 turns the check off. With a template from motion,
+    /// one per `cross_boot_frames` frames of the trial, and at least `cross_boots_min`: see [`cross_boots`].
     pub cross_boots: usize,
+    pub cross_boot_frames: usize,
+    pub cross_boots_min: usize,
     /// Share by which a boot's names must lower the labelling's pair-distance error to be taken.
     pub cross_margin: f64,
     /// Linking anonymous points into fragments ([`crate::linking`]); `None` labels them point by point.
@@ -94,6 +97,8 @@ impl Default for AutoOptions {
             prior_weight: 0.5,
             leftovers: crate::tracking::LeftoverOptions::default(),
             cross_boots: 9,
+            cross_boot_frames: 100,
+            cross_boots_min: 3,
             cross_margin: 0.03,
             link: Some(crate::linking::LinkOptions::default()),
             consistency: Some(crate::consistency::ConsistencyOptions::default()),
@@ -260,7 +265,7 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
             model,
             &obs,
             &mut frag_names,
-            options.cross_boots,
+            cross_boots(options, model, frames),
             options.cross_margin,
             &options.track.boot,
         );
@@ -348,6 +353,23 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
         swaps,
         relabelled,
         seconds,
+    }
+}
+
+/// How many cross-check boots a trial of `frames` frames gets. Each costs a boot, about a millisecond for 40
+/// markers, so 9 of them took a 427-frame trial as long as its tracking. A template from motion boots reliably:
+/// with one boot per 100 frames (3 to 9) every self-calibrated run of the evaluation (17 trials, 6 protocols,
+/// seeds 1–5) named the same share as with 9, and dataWithNaNsWithSpaces took 16 % fewer instructions. A standing
+/// template knows one pose, its boots are less sure, and the short static-calibrated walk and turn lost up to
+/// 1.4 points with fewer cross-checks: it keeps them all.
+fn cross_boots(options: &AutoOptions, model: &BodyModel, frames: usize) -> usize {
+    if model.dynamic {
+        (frames / options.cross_boot_frames.max(1)).clamp(
+            options.cross_boots_min.min(options.cross_boots),
+            options.cross_boots,
+        )
+    } else {
+        options.cross_boots
     }
 }
 
