@@ -713,15 +713,6 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
     let nf = names.len();
     let frames = obs.frames;
     let frag_obs = obs.by_fragment(nf);
-    // Which fragment holds each marker in each frame.
-    let mut holder = vec![NO_FRAGMENT; frames * n];
-    for (g, list) in frag_obs.iter().enumerate() {
-        if let Some(i) = names[g] {
-            for &(f, _) in list {
-                holder[f * n + i as usize] = g as u32;
-            }
-        }
-    }
     // Neighbours with their expected distance and tolerance.
     let near = model.neighbour_pairs();
     let point_of = |g: usize, f: usize| -> Option<Point3<f64>> {
@@ -737,27 +728,46 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
             .ok()
             .map(|x| obs.points[list[x].1])
     };
-    let cost =
-        |holder: &[u32], g: usize, i: usize, skip: &[usize], sample: &[usize]| -> (f64, usize) {
-            let (mut c, mut cnt) = (0.0, 0);
-            for &f in sample {
-                let Some(p) = point_of(g, f) else { continue };
-                for &(k, mean, tol) in &near[i] {
-                    if skip.contains(&k) {
-                        continue;
-                    }
-                    let h = holder[f * n + k];
-                    if h == NO_FRAGMENT || h as usize == g {
-                        continue;
-                    }
-                    if let Some(q) = point_of(h as usize, f) {
-                        c += ((p - q).norm() - mean).abs() / tol;
-                        cnt += 1;
-                    }
+    // Which fragment holds each marker in each frame, and its observation there (`held`; a fragment is one
+    // trajectory's piece, one point a frame): the cost below reads a neighbour's point in every sampled frame for
+    // every template neighbour, and finding it with `point_of` in the holder's list each time was a third of
+    // this pass.
+    let mut holder = vec![NO_FRAGMENT; frames * n];
+    let mut held = vec![usize::MAX; frames * n];
+    for (g, list) in frag_obs.iter().enumerate() {
+        if let Some(i) = names[g] {
+            for &(f, k) in list {
+                holder[f * n + i as usize] = g as u32;
+                held[f * n + i as usize] = k;
+            }
+        }
+    }
+    let cost = |holder: &[u32],
+                held: &[usize],
+                g: usize,
+                i: usize,
+                skip: &[usize],
+                sample: &[usize]|
+     -> (f64, usize) {
+        let (mut c, mut cnt) = (0.0, 0);
+        for &f in sample {
+            let Some(p) = point_of(g, f) else { continue };
+            for &(k, mean, tol) in &near[i] {
+                if skip.contains(&k) {
+                    continue;
+                }
+                let h = holder[f * n + k];
+                if h == NO_FRAGMENT || h as usize == g {
+                    continue;
+                }
+                if let Some(&q) = obs.points.get(held[f * n + k]) {
+                    c += ((p - q).norm() - mean).abs() / tol;
+                    cnt += 1;
                 }
             }
-            (c, cnt)
-        };
+        }
+        (c, cnt)
+    };
     let sample_of = |list: &[(usize, usize)], from: usize, to: usize| -> Vec<usize> {
         let frames_in: Vec<usize> = list
             .iter()
@@ -793,7 +803,7 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
         };
         let sample = sample_of(&frag_obs[a], a0, a1);
         // Only a fragment that fits its name poorly is worth a swap test.
-        let (c, cnt) = cost(&holder, a, i, &[i], &sample);
+        let (c, cnt) = cost(&holder, &held, a, i, &[i], &sample);
         if cnt < 5 || c / (cnt as f64) < 1.0 {
             continue;
         }
@@ -817,8 +827,8 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
             let overlap = sample_of(&frag_obs[a], o0, o1);
             let skip = [i, j];
             // The swapped costs only when the present ones leave room for a gain.
-            let (c_ai, n_ai) = cost(&holder, a, i, &skip, &overlap);
-            let (c_bj, n_bj) = cost(&holder, b, j, &skip, &overlap);
+            let (c_ai, n_ai) = cost(&holder, &held, a, i, &skip, &overlap);
+            let (c_bj, n_bj) = cost(&holder, &held, b, j, &skip, &overlap);
             if n_ai.min(n_bj) < 5 {
                 continue;
             }
@@ -826,8 +836,8 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
             if now < 1.0 {
                 continue;
             }
-            let (c_aj, n_aj) = cost(&holder, a, j, &skip, &overlap);
-            let (c_bi, n_bi) = cost(&holder, b, i, &skip, &overlap);
+            let (c_aj, n_aj) = cost(&holder, &held, a, j, &skip, &overlap);
+            let (c_bi, n_bi) = cost(&holder, &held, b, i, &skip, &overlap);
             if n_aj.min(n_bi) < 5 {
                 continue;
             }
@@ -853,11 +863,13 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
             for &(f, _) in &frag_obs[b] {
                 holder[f * n + j] = NO_FRAGMENT;
             }
-            for &(f, _) in &frag_obs[a] {
+            for &(f, o) in &frag_obs[a] {
                 holder[f * n + j] = a as u32;
+                held[f * n + j] = o;
             }
-            for &(f, _) in &frag_obs[b] {
+            for &(f, o) in &frag_obs[b] {
                 holder[f * n + i] = b as u32;
+                held[f * n + i] = o;
             }
             names[a] = Some(j as u32);
             names[b] = Some(i as u32);
@@ -894,7 +906,7 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
         if frags.len() < 3 || frags[0] != a {
             continue;
         }
-        let (c, cnt) = cost(&holder, a, i, &labels, &sample);
+        let (c, cnt) = cost(&holder, &held, a, i, &labels, &sample);
         if cnt < 5 || c / (cnt as f64) < 1.0 {
             continue;
         }
@@ -911,7 +923,7 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
         let mut m = vec![f64::INFINITY; k * k];
         for (x, &g) in frags.iter().enumerate() {
             for (y, &j) in labels.iter().enumerate() {
-                let (c, cnt) = cost(&holder, g, j, &labels, &common);
+                let (c, cnt) = cost(&holder, &held, g, j, &labels, &common);
                 if cnt > 0 {
                     m[x * k + y] = c / cnt as f64;
                 }
@@ -950,8 +962,9 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
         }
         for (x, &g) in frags.iter().enumerate() {
             let j = labels[got[x].unwrap_or(x)];
-            for &(f, _) in &frag_obs[g] {
+            for &(f, o) in &frag_obs[g] {
                 holder[f * n + j] = g as u32;
+                held[f * n + j] = o;
             }
             names[g] = Some(j as u32);
         }
@@ -969,7 +982,7 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
             if !sample.iter().all(|&f| holder[f * n + i] == NO_FRAGMENT) {
                 continue;
             }
-            let (c, cnt) = cost(&holder, g, i, &[], &sample);
+            let (c, cnt) = cost(&holder, &held, g, i, &[], &sample);
             if cnt >= 2 * sample.len().min(5) {
                 scored.push((c / cnt as f64, i));
             }
@@ -983,8 +996,9 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
             && second > 2.0 * best
             && list.iter().all(|&(f, _)| holder[f * n + i] == NO_FRAGMENT)
         {
-            for &(f, _) in list {
+            for &(f, o) in list {
                 holder[f * n + i] = g as u32;
+                held[f * n + i] = o;
             }
             names[g] = Some(i as u32);
             changed += 1;
