@@ -78,6 +78,13 @@ impl Held {
     fn frag(self) -> usize {
         self.frag as usize
     }
+
+    /// Whether no observation holds the slot. Every held slot has a real fragment (an observation outside any
+    /// fragment is never named), so the fragment alone says it: the derived `== NONE` compared both fields with a
+    /// branch each, in checks made millions of times a trial.
+    fn is_none(self) -> bool {
+        self.frag == u32::MAX
+    }
 }
 
 /// No observation.
@@ -406,7 +413,7 @@ pub fn improve(
                 d.clear();
                 for f in (0..frames).step_by(step) {
                     let (a, b) = (holder[f * n + i], holder[f * n + p.other]);
-                    if a != NONE && b != NONE {
+                    if !a.is_none() && !b.is_none() {
                         d.push((obs.points[a.obs()] - obs.points[b.obs()]).norm());
                     }
                 }
@@ -441,7 +448,7 @@ pub fn improve(
                 holder[f * n + t.b],
                 holder[f * n + t.c],
             );
-            if ha == NONE || hb == NONE || hc == NONE {
+            if ha.is_none() || hb.is_none() || hc.is_none() {
                 continue;
             }
             let Some(agrees) = t.agrees(
@@ -497,7 +504,7 @@ pub fn improve(
                 let p = obs.points[k];
                 for pair in &near[i] {
                     let h = holder[f * n + pair.other];
-                    if h == NONE {
+                    if h.is_none() {
                         continue;
                     }
                     let fh = h.frag();
@@ -524,7 +531,7 @@ pub fn improve(
                 let p = obs.points[k];
                 for pair in &near[i] {
                     let h = holder[f * n + pair.other];
-                    if h == NONE || h.frag() == g {
+                    if h.is_none() || h.frag() == g {
                         continue;
                     }
                     s += pair_score_with(pair, (p - obs.points[h.obs()]).norm(), sharp);
@@ -638,7 +645,7 @@ pub fn improve(
                     let p = obs.points[k];
                     for pair in &near[i] {
                         let h = holder[f * n + pair.other];
-                        if h == NONE {
+                        if h.is_none() {
                             continue;
                         }
                         let fh = h.frag();
@@ -676,7 +683,7 @@ pub fn improve(
     let free_over = |holder: &[Held], o: usize, d: usize, vacating: &[usize]| {
         frag_obs[o].iter().all(|&(f, _)| {
             let x = holder[f * n + d];
-            x == NONE || vacating.contains(&x.frag())
+            x.is_none() || vacating.contains(&x.frag())
         })
     };
     let set_name = |holder: &mut [Held], names: &mut [Option<u32>], g: usize, to: Option<u32>| {
@@ -793,7 +800,7 @@ pub fn improve(
                         }
                         for &(k, _) in perm {
                             let h = holder[f * n + k];
-                            if h != NONE && !set.contains(&h.frag()) {
+                            if !h.is_none() && !set.contains(&h.frag()) {
                                 set.push(h.frag());
                             }
                         }
@@ -825,7 +832,7 @@ pub fn improve(
                 let mut holders: Vec<usize> = Vec::new();
                 for &(f, _) in &frag_obs[g] {
                     let h = holder[f * n + b];
-                    if h != NONE && !holders.contains(&h.frag()) {
+                    if !h.is_none() && !holders.contains(&h.frag()) {
                         holders.push(h.frag());
                     }
                 }
@@ -854,7 +861,7 @@ pub fn improve(
                         for &h in &holders {
                             for &(f, _) in &frag_obs[h] {
                                 let o = holder[f * n + c];
-                                if o != NONE
+                                if !o.is_none()
                                     && o.frag() != g
                                     && !holders.contains(&o.frag())
                                     && !displaced.contains(&o.frag())
@@ -903,7 +910,9 @@ pub fn improve(
                         let mut change: Move = vec![(g, Some(b as u32)), (h, Some(c as u32))];
                         for &(f, _) in &frag_obs[h] {
                             let o = holder[f * n + c];
-                            if o != NONE && o.frag() != g && !change.iter().any(|x| x.0 == o.frag())
+                            if !o.is_none()
+                                && o.frag() != g
+                                && !change.iter().any(|x| x.0 == o.frag())
                             {
                                 change.push((o.frag(), None));
                             }
