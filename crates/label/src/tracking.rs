@@ -161,6 +161,8 @@ struct State<'a> {
     assigner: Assigner,
     /// The allowed (row, column, cost) pairs of a [`State::solve`].
     allowed: Vec<(usize, usize, f64)>,
+    /// The columns' points of a [`State::solve`], gathered once for all its rows.
+    col_points: Vec<Point3<f64>>,
     gate: Vec<f64>,
     rows: Vec<usize>,
     cols: Vec<usize>,
@@ -196,6 +198,7 @@ pub fn track(model: &BodyModel, obs: &Observations, opts: &TrackOptions) -> Trac
         last_seen: vec![None; n],
         assigner: Assigner::new(),
         allowed: Vec::new(),
+        col_points: Vec::new(),
         gate: Vec::new(),
         rows: Vec::new(),
         cols: Vec::new(),
@@ -553,6 +556,11 @@ impl State<'_> {
         // Only the allowed pairs, for the assigner: a prediction has one or two points within its gate.
         self.allowed.clear();
         let bonus = self.opts.fragment_bonus.max(1e-3);
+        // Every row scans every column: read the columns' points from one short run, not through `cols` into the
+        // whole trial's points each time (the same points, so the same distances to the bit).
+        self.col_points.clear();
+        self.col_points
+            .extend(self.cols.iter().map(|&k| self.obs.points[k]));
         for (a, &i) in self.rows.iter().enumerate() {
             let (p, g) = (self.preds[a], self.gate[a]);
             let lim = g / bonus;
@@ -560,8 +568,8 @@ impl State<'_> {
             // root (the cost) only for the rest. The margin is far above rounding, so a pair whose rounded root
             // is under `lim` is never ruled out, and the exact test below decides as before.
             let lim2 = lim * lim * (1.0 + 1e-9);
-            for (b, &k) in self.cols.iter().enumerate() {
-                let d2 = (self.obs.points[k] - p).norm_squared();
+            for (b, (&k, q)) in self.cols.iter().zip(&self.col_points).enumerate() {
+                let d2 = (q - p).norm_squared();
                 if d2 > lim2 {
                     continue;
                 }
