@@ -569,6 +569,12 @@ impl State<'_> {
             // is under `lim` is never ruled out, and the exact test below decides as before.
             let lim2 = lim * lim * (1.0 + 1e-9);
             for (b, (&k, q)) in self.cols.iter().zip(&self.col_points).enumerate() {
+                // Most are ruled out by their x offset alone, before the other two: the squared distance is
+                // dx² plus non-negative terms, so it is over `lim2` whenever dx² is, rounding included.
+                let dx = q.x - p.x;
+                if dx * dx > lim2 {
+                    continue;
+                }
                 let d2 = (q - p).norm_squared();
                 if d2 > lim2 {
                     continue;
