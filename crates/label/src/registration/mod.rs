@@ -167,18 +167,10 @@ fn horn_rotation(h: &Matrix3<f64>, bound: f64) -> Option<UnitQuaternion<f64>> {
 
 /// The (r, c) cofactor of a 4×4 matrix: the signed determinant with row r and column c struck out.
 fn cofactor4(a: &Matrix4<f64>, r: usize, c: usize) -> f64 {
-    let skip = |x: usize| -> [usize; 3] {
-        let mut out = [0; 3];
-        let mut at = 0;
-        for y in 0..4 {
-            if y != x {
-                out[at] = y;
-                at += 1;
-            }
-        }
-        out
-    };
-    let (rows, cols) = (skip(r), skip(c));
+    // The rows (columns) left when one is struck out, from a table rather than found by a loop on every call:
+    // a Horn fit takes twenty cofactors, and fits run thousands of times a trial.
+    const LEFT: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
+    let (rows, cols) = (LEFT[r], LEFT[c]);
     let m = |i: usize, j: usize| a[(rows[i], cols[j])];
     let det = m(0, 0) * (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1))
         - m(0, 1) * (m(1, 0) * m(2, 2) - m(1, 2) * m(2, 0))
