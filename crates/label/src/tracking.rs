@@ -767,11 +767,9 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
         for &f in sample {
             let Some(p) = point_of(g, f) else { continue };
             for &(k, mean, tol) in &near[i] {
-                if skip.contains(&k) {
-                    continue;
-                }
+                // The cheap test first: an empty slot or g's own is passed over whatever `skip` says.
                 let h = holder[f * n + k];
-                if h == NO_FRAGMENT || h as usize == g {
+                if h == NO_FRAGMENT || h as usize == g || skip.contains(&k) {
                     continue;
                 }
                 if let Some(&q) = obs.points.get(held[f * n + k]) {
