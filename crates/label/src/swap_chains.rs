@@ -184,19 +184,16 @@ pub fn swap_chains(
                 let mut pool: Vec<usize> = held_by[a].iter().chain(&held_by[b]).copied().collect();
                 pool.sort_by_key(|&g| span[g].0);
                 in_chain.iter_mut().for_each(|x| *x = false);
-                for &seed in &pool {
+                for (at, &seed) in pool.iter().enumerate() {
                     if in_chain[seed] {
                         continue;
                     }
                     // The pool sorted by first frame: a chain is a run of fragments whose spans overlap the union
-                    // of those before them.
+                    // of those before them (every fragment before the seed is in a chain already).
                     let mut chain = vec![seed];
                     in_chain[seed] = true;
                     let mut end = span[seed].1;
-                    for &g in &pool {
-                        if in_chain[g] || span[g].0 < span[seed].0 {
-                            continue;
-                        }
+                    for &g in &pool[at + 1..] {
                         if span[g].0 > end {
                             break;
                         }
@@ -212,29 +209,35 @@ pub fn swap_chains(
                     if chain.iter().all(|&g| own[g] == 0.0) {
                         continue;
                     }
-                    let other = |g: usize| {
-                        if names[g] == Some(a as u32) {
-                            (a, b)
-                        } else {
-                            (b, a)
-                        }
-                    };
+                    // Each fragment of the chain with its name now and its name swapped.
+                    let roles: Vec<(usize, usize, usize)> = chain
+                        .iter()
+                        .map(|&g| {
+                            if names[g] == Some(a as u32) {
+                                (g, a, b)
+                            } else {
+                                (g, b, a)
+                            }
+                        })
+                        .collect();
                     // Errors per check made, under the names as they are and swapped. Both must rest on enough
                     // checks: where few markers are in view (a subject at the edge of the volume) the names around
                     // are the least sure, and a name whose neighbours are all out of view fails no check at all.
-                    let now = chain.iter().fold((0.0, 0usize), |(e, m), &g| {
-                        let (i, j) = other(g);
-                        let (s, k) = score(&holder, g, i, j);
-                        (e + s, m + k)
-                    });
+                    let errors = |swapped: bool| {
+                        roles.iter().fold((0.0, 0usize), |(e, m), &(g, i, j)| {
+                            let (s, k) = if swapped {
+                                score(&holder, g, j, i)
+                            } else {
+                                score(&holder, g, i, j)
+                            };
+                            (e + s, m + k)
+                        })
+                    };
+                    let now = errors(false);
                     if now.1 < opts.min_checks || now.0 / (now.1 as f64) <= opts.margin {
                         continue; // the swap could not gain enough, whatever its error
                     }
-                    let then = chain.iter().fold((0.0, 0usize), |(e, m), &g| {
-                        let (i, j) = other(g);
-                        let (s, k) = score(&holder, g, j, i);
-                        (e + s, m + k)
-                    });
+                    let then = errors(true);
                     if then.1 < opts.min_checks {
                         continue;
                     }
@@ -242,12 +245,7 @@ pub fn swap_chains(
                     if rate_then > 0.5 * rate_now || rate_now - rate_then <= opts.margin {
                         continue;
                     }
-                    for &g in &chain {
-                        let (i, j) = if names[g] == Some(a as u32) {
-                            (a, b)
-                        } else {
-                            (b, a)
-                        };
+                    for &(g, i, j) in &roles {
                         names[g] = Some(j as u32);
                         for &(f, k) in &frag_obs[g] {
                             holder[f * n + j] = k;
