@@ -70,7 +70,9 @@ pub struct AutoOptions {
     /// ([`crate::tracking::cross_check_boots`]), at most; 0 turns the check off. With a template from motion,
     /// one per `cross_boot_frames` frames of the trial, and at least `cross_boots_min`: see [`cross_boots`].
     pub cross_boots: usize,
+    /// Frames of the trial per cross-check boot, with a template from motion.
     pub cross_boot_frames: usize,
+    /// Cross-check boots at least, with a template from motion (at most `cross_boots`).
     pub cross_boots_min: usize,
     /// Share by which a boot's names must lower the labelling's pair-distance error to be taken.
     pub cross_margin: f64,
@@ -281,7 +283,20 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
             crate::swap_chains::swap_chains(model, &obs, &mut frag_names, sc);
         }
         if let Some(so) = &options.sporadic {
+            let before = frag_names.clone();
             crate::sporadic::withdraw(&obs, &mut frag_names, model.len(), so);
+            // A name the input itself gave the fragment stays: a marker the lab labelled by hand in a few frames
+            // is on the subject, however rarely it is seen.
+            if linked.is_none() {
+                for (g, name) in frag_names.iter_mut().enumerate() {
+                    if name.is_none()
+                        && before[g].is_some()
+                        && prior_of_traj[frag_traj[g].0] == before[g]
+                    {
+                        *name = before[g];
+                    }
+                }
+            }
         }
     }
     if !frag_names.is_empty() {

@@ -172,3 +172,25 @@ fn ghosts_near_the_figure_stay_unlabelled() {
         }
     }
 }
+
+/// A marker the input itself names in only a few frames keeps its name: the pass that withdraws names held so
+/// briefly (ghosts given a static template's missing markers) leaves alone what the lab labelled.
+#[test]
+fn a_rarely_seen_marker_the_input_names_keeps_its_name() {
+    let opts = TurningOptions {
+        frames: 200,
+        occlusion: 0.0,
+        ..Default::default()
+    };
+    let mut input = labelled_turning_figure(&opts);
+    let wrist = input.index_of("LWA").unwrap();
+    // Seen in frames 10–15 only: 3 % of the trial, in one 6-frame fragment.
+    for f in (0..200).filter(|f| !(10..16).contains(f)) {
+        input.set(f, wrist, None);
+    }
+    let (out, _) = label(&input, &opts.template, &AutoOptions::default());
+    let named = out.index_of("LWA").unwrap();
+    for f in 10..16 {
+        assert_eq!(out.get(f, named), input.get(f, wrist), "LWA in frame {f}");
+    }
+}
