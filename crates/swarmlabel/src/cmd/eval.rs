@@ -145,7 +145,7 @@ fn parse_rename(text: &str) -> Result<Rename, String> {
 }
 
 /// Applies one `--rename` to one ground truth and says how many trajectories it renamed. A name is matched
-/// without its `subject:` prefix. Refuses a rename onto a name the trial also has: two trajectories would share
+/// without its `subject:` prefix, which the new name keeps. Refuses a rename onto a name the trial also has: two trajectories would share
 /// one truth.
 fn apply_rename(trial: &mut trial::Trial, r: &Rename, path: &Path) -> anyhow::Result<usize> {
     let bare = |l: &str| l.rsplit(':').next().unwrap_or(l).to_owned();
@@ -162,7 +162,11 @@ fn apply_rename(trial: &mut trial::Trial, r: &Rename, path: &Path) -> anyhow::Re
     let mut n = 0;
     for l in trial.labels.iter_mut() {
         if bare(l) == r.trial {
-            *l = r.template.clone();
+            // The subject prefix stays: a template calibrated from this trial keeps one subject.
+            *l = match l.rsplit_once(':') {
+                Some((subject, _)) => format!("{subject}:{}", r.template),
+                None => r.template.clone(),
+            };
             n += 1;
         }
     }
