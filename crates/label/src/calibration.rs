@@ -182,8 +182,7 @@ pub fn calibrate_with_report(
     let frames: Vec<usize> = (0..sub.frames()).step_by(step).collect();
 
     // 3. Pair statistics (needed by 2 and 4).
-    let mut stats = pair_stats(&sub, &frames);
-    trim_bounds(&sub, &frames, &mut stats, opts.bounds_trim);
+    let stats = pair_stats(&sub, &frames, opts.bounds_trim);
 
     // 2. Reference frame.
     let reference_frame = choose_reference(&sub, &frames, &stats);
@@ -432,36 +431,26 @@ fn pair_index(m: usize, a: usize, b: usize) -> usize {
     a * (2 * m - a - 1) / 2 + (b - a - 1)
 }
 
-/// Replaces each pair's min and max by the `trim` and `1 − trim` quantiles of its distances over `frames` (the
-/// sample of that rank; [`CalibrateOptions::bounds_trim`] says why).
-fn trim_bounds(t: &Trial, frames: &[usize], stats: &mut [PairStat], trim: f64) {
-    if trim <= 0.0 {
-        return;
-    }
+/// Calls `visit(pair, distance)` for every pair of markers present together in each of `frames` (pairs in
+/// [`pair_index`] order).
+fn each_pair_distance(t: &Trial, frames: &[usize], mut visit: impl FnMut(usize, f64)) {
     let m = t.markers();
-    let mut d: Vec<Vec<f32>> = vec![Vec::new(); stats.len()];
     for &f in frames {
         let pts = t.frame(f);
         for a in 0..m {
             let Some(pa) = pts[a] else { continue };
             for b in a + 1..m {
                 let Some(pb) = pts[b] else { continue };
-                d[pair_index(m, a, b)].push((pa - pb).norm() as f32);
+                visit(pair_index(m, a, b), (pa - pb).norm());
             }
         }
     }
-    for (s, v) in stats.iter_mut().zip(d.iter_mut()) {
-        if v.len() < 2 {
-            continue;
-        }
-        v.sort_by(f32::total_cmp);
-        let k = ((trim * v.len() as f64) as usize).min(v.len() - 1);
-        s.min = f64::from(v[k]);
-        s.max = f64::from(v[v.len() - 1 - k]);
-    }
 }
 
-fn pair_stats(t: &Trial, frames: &[usize]) -> Vec<PairStat> {
+/// Each pair's distance statistics over `frames`. With `trim` > 0 its min and max are the `trim` and
+/// `1 − trim` quantiles of its distances (the sample of that rank; [`CalibrateOptions::bounds_trim`] says why),
+/// from the same pass over the frames.
+fn pair_stats(t: &Trial, frames: &[usize], trim: f64) -> Vec<PairStat> {
     let m = t.markers();
     let mut stats = vec![
         PairStat {
@@ -473,22 +462,27 @@ fn pair_stats(t: &Trial, frames: &[usize]) -> Vec<PairStat> {
         };
         m * m.saturating_sub(1) / 2
     ];
-    for &f in frames {
-        let pts = t.frame(f);
-        for a in 0..m {
-            let Some(pa) = pts[a] else { continue };
-            for b in a + 1..m {
-                let Some(pb) = pts[b] else { continue };
-                let d = (pa - pb).norm();
-                let s = &mut stats[pair_index(m, a, b)];
-                s.n += 1;
-                let delta = d - s.mean;
-                s.mean += delta / s.n as f64;
-                s.m2 += delta * (d - s.mean);
-                s.min = s.min.min(d);
-                s.max = s.max.max(d);
-            }
+    let mut kept: Vec<Vec<f32>> = vec![Vec::new(); if trim > 0.0 { stats.len() } else { 0 }];
+    each_pair_distance(t, frames, |pair, d| {
+        let s = &mut stats[pair];
+        s.n += 1;
+        let delta = d - s.mean;
+        s.mean += delta / s.n as f64;
+        s.m2 += delta * (d - s.mean);
+        s.min = s.min.min(d);
+        s.max = s.max.max(d);
+        if let Some(v) = kept.get_mut(pair) {
+            v.push(d as f32);
         }
+    });
+    for (s, v) in stats.iter_mut().zip(kept.iter_mut()) {
+        if v.len() < 2 {
+            continue;
+        }
+        v.sort_by(f32::total_cmp);
+        let k = ((trim * v.len() as f64) as usize).min(v.len() - 1);
+        s.min = f64::from(v[k]);
+        s.max = f64::from(v[v.len() - 1 - k]);
     }
     stats
 }
