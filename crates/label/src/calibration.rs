@@ -437,10 +437,10 @@ fn each_pair_distance(t: &Trial, frames: &[usize], mut visit: impl FnMut(usize, 
     let m = t.markers();
     for &f in frames {
         let pts = t.frame(f);
-        for a in 0..m {
-            let Some(pa) = pts[a] else { continue };
-            for b in a + 1..m {
-                let Some(pb) = pts[b] else { continue };
+        for (a, pa) in pts.iter().enumerate() {
+            let Some(pa) = pa else { continue };
+            for (b, pb) in pts.iter().enumerate().skip(a + 1) {
+                let Some(pb) = pb else { continue };
                 visit(pair_index(m, a, b), (pa - pb).norm());
             }
         }
