@@ -243,6 +243,19 @@ impl BodyModel {
             .collect()
     }
 
+    /// For each marker, its `k` nearest [`BodyModel::neighbour_pairs`] (`near`, as that returns them) by the
+    /// midpoint of their bounds, nearest first: the markers tracking confuses it with.
+    pub fn closest_neighbours(near: &[Vec<(usize, f64, f64)>], k: usize) -> Vec<Vec<usize>> {
+        near.iter()
+            .map(|list| {
+                let mut by_distance: Vec<(f64, usize)> =
+                    list.iter().map(|&(j, mid, _)| (mid, j)).collect();
+                by_distance.sort_by(|a, b| a.0.total_cmp(&b.0));
+                by_distance.into_iter().take(k).map(|x| x.1).collect()
+            })
+            .collect()
+    }
+
     /// Whether marker `i` at `pi` is consistent with the assigned positions of its group: returns
     /// (checks made, checks failed).
     pub fn check_marker(

@@ -52,16 +52,15 @@ struct Check {
     slack: f64,
 }
 
-/// The pairs checked for each marker: its neighbours' bounds (the range the calibration saw, widened).
-fn checks(model: &BodyModel) -> Vec<Vec<Check>> {
+/// The pairs checked for each marker: its neighbours' bounds (`near`, from [`BodyModel::neighbour_pairs`]: the
+/// range the calibration saw, widened).
+fn checks(model: &BodyModel, near: &[Vec<(usize, f64, f64)>]) -> Vec<Vec<Check>> {
     let n = model.len();
-    model
-        .neighbour_pairs()
-        .into_iter()
+    near.iter()
         .enumerate()
         .map(|(i, list)| {
-            list.into_iter()
-                .map(|(k, mid, _)| {
+            list.iter()
+                .map(|&(k, mid, _)| {
                     let (lo, hi) = model.bounds[i * n + k];
                     Check {
                         other: k,
@@ -107,25 +106,12 @@ pub fn swap_chains(
             l.iter().copied().step_by(step).collect()
         })
         .collect();
-    let checks = checks(model);
+    let near = model.neighbour_pairs();
+    let checks = checks(model, &near);
     // The pairs tried: each marker with its nearest neighbours in the template. Names are confused between
     // markers that are close (a heel and a toe, a wrist and a finger), and trying every pair in reach cost the
     // pass most of its time.
-    let partners: Vec<Vec<usize>> = checks
-        .iter()
-        .map(|list| {
-            let mut by_distance: Vec<(f64, usize)> = list
-                .iter()
-                .map(|c| (0.5 * (c.lo + c.hi), c.other))
-                .collect();
-            by_distance.sort_by(|x, y| x.0.total_cmp(&y.0));
-            by_distance
-                .into_iter()
-                .take(opts.partners)
-                .map(|x| x.1)
-                .collect()
-        })
-        .collect();
+    let partners = BodyModel::closest_neighbours(&near, opts.partners);
     let mut holder = vec![NONE; frames * n];
     let mut held_by: Vec<Vec<usize>> = vec![Vec::new(); n];
     for (g, name) in names.iter().enumerate() {

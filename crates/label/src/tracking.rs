@@ -791,19 +791,7 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
     };
     // Swap partners: the nearest template neighbours (tracking confuses markers that are close; a large marker
     // set has dozens of neighbours within reach, and trying them all made this pass the labeller's slowest).
-    let closest: Vec<Vec<usize>> = near
-        .iter()
-        .map(|list| {
-            let mut by_distance: Vec<(f64, usize)> =
-                list.iter().map(|&(k, mean, _)| (mean, k)).collect();
-            by_distance.sort_by(|a, b| a.0.total_cmp(&b.0));
-            by_distance
-                .into_iter()
-                .take(SWAP_PARTNERS)
-                .map(|x| x.1)
-                .collect()
-        })
-        .collect();
+    let closest = BodyModel::closest_neighbours(&near, SWAP_PARTNERS);
     let mut changed = 0;
     // Swaps between overlapping fragments named as template neighbours.
     for a in 0..nf {
