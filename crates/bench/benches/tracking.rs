@@ -13,49 +13,25 @@
 
 use divan::Bencher;
 use divan::counter::ItemsCount;
-use eval::{CorruptOptions, InputForm, Protocol, corrupt};
-use label::auto::{AutoOptions, InputKind, assign_with_model};
+use eval::InputForm;
+use label::auto::assign_with_model;
 use label::boot::{BodyModel, boot};
 use label::calibration::{CalibrateOptions, calibrate};
 use nalgebra::Rotation3;
+
+#[path = "shared/soma.rs"]
+mod soma;
+use soma::{soma_input, trial};
 
 fn main() {
     divan::main();
 }
 
-fn trial(name: &str) -> trial::Trial {
-    mocap_io::load(&fixtures::trial(name))
-        .expect("reading a shared trial")
-        .trial
-}
-
 const WALKING5: &str = "opensim-core--OpenSim__Tests__shared__walking5.c3d";
-
-fn soma_input(name: &str, form: InputForm) -> (trial::Trial, BodyModel) {
-    let t = trial(name);
-    let template = calibrate(&t, &CalibrateOptions::default()).expect("calibrating a shared trial");
-    let names: Vec<String> = template.marker_names().map(String::from).collect();
-    let options = CorruptOptions {
-        protocol: Protocol::Soma,
-        input: form,
-        up: template.up,
-        ..Default::default()
-    };
-    (
-        corrupt(&t, &names, &options).input,
-        BodyModel::new(&template),
-    )
-}
 
 fn label_soma(name: &str, form: InputForm, bencher: Bencher) {
     let (input, model) = soma_input(name, form);
-    let options = AutoOptions {
-        input: match form {
-            InputForm::Points => InputKind::Points,
-            _ => InputKind::Tracklets,
-        },
-        ..Default::default()
-    };
+    let options = soma::options(form);
     bencher
         .counter(ItemsCount::new(input.frames()))
         .bench_local(|| assign_with_model(&input, &model, &options));

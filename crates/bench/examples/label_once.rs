@@ -7,11 +7,12 @@
 //! `assign_with_model`, so `--toggle-collect` counts the labelling alone. It prints a digest of the labels, so
 //! that a speed change which moves a result shows here too.
 
-use eval::{CorruptOptions, InputForm, Protocol, corrupt};
-use label::auto::{AutoOptions, InputKind, assign_with_model};
-use label::boot::BodyModel;
-use label::calibration::{CalibrateOptions, calibrate};
+use eval::InputForm;
+use label::auto::assign_with_model;
 use std::process::ExitCode;
+
+#[path = "../benches/shared/soma.rs"]
+mod soma;
 
 fn main() -> ExitCode {
     let which = std::env::args().nth(1).unwrap_or_else(|| "39".into());
@@ -37,26 +38,8 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let t = mocap_io::load(&fixtures::trial(name))
-        .expect("reading a shared trial")
-        .trial;
-    let template = calibrate(&t, &CalibrateOptions::default()).expect("calibrating a shared trial");
-    let names: Vec<String> = template.marker_names().map(String::from).collect();
-    let options = CorruptOptions {
-        protocol: Protocol::Soma,
-        input: form,
-        up: template.up,
-        ..Default::default()
-    };
-    let input = corrupt(&t, &names, &options).input;
-    let model = BodyModel::new(&template);
-    let auto = AutoOptions {
-        input: match form {
-            InputForm::Points => InputKind::Points,
-            _ => InputKind::Tracklets,
-        },
-        ..Default::default()
-    };
+    let (input, model) = soma::soma_input(name, form);
+    let auto = soma::options(form);
     let labels = assign_with_model(&input, &model, &auto);
     // An optional repeat count: the fastest of that many labellings, in frames per second (the least disturbed
     // by whatever else the machine runs).
