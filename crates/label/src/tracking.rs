@@ -161,8 +161,13 @@ struct State<'a> {
     assigner: Assigner,
     /// The allowed (row, column, cost) pairs of a [`State::solve`].
     allowed: Vec<(usize, usize, f64)>,
-    /// The columns' points of a [`State::solve`], gathered once for all its rows.
-    col_points: Vec<Point3<f64>>,
+    /// The columns' points of a [`State::solve`], gathered once for all its rows, one coordinate per array (so
+    /// that one row's distances to all of them are computed in a loop the compiler vectorises), and one row's
+    /// squared distances to them.
+    col_x: Vec<f64>,
+    col_y: Vec<f64>,
+    col_z: Vec<f64>,
+    dist2: Vec<f64>,
     gate: Vec<f64>,
     rows: Vec<usize>,
     cols: Vec<usize>,
@@ -198,7 +203,10 @@ pub fn track(model: &BodyModel, obs: &Observations, opts: &TrackOptions) -> Trac
         last_seen: vec![None; n],
         assigner: Assigner::new(),
         allowed: Vec::new(),
-        col_points: Vec::new(),
+        col_x: Vec::new(),
+        col_y: Vec::new(),
+        col_z: Vec::new(),
+        dist2: Vec::new(),
         gate: Vec::new(),
         rows: Vec::new(),
         cols: Vec::new(),
@@ -556,11 +564,19 @@ impl State<'_> {
         // Only the allowed pairs, for the assigner: a prediction has one or two points within its gate.
         self.allowed.clear();
         let bonus = self.opts.fragment_bonus.max(1e-3);
-        // Every row scans every column: read the columns' points from one short run, not through `cols` into the
-        // whole trial's points each time (the same points, so the same distances to the bit).
-        self.col_points.clear();
-        self.col_points
-            .extend(self.cols.iter().map(|&k| self.obs.points[k]));
+        // Every row scans every column: read the columns' points from three short runs, not through `cols` into
+        // the whole trial's points each time (the same coordinates, so the same distances to the bit).
+        self.col_x.clear();
+        self.col_y.clear();
+        self.col_z.clear();
+        for &k in &self.cols {
+            let q = &self.obs.points[k];
+            self.col_x.push(q.x);
+            self.col_y.push(q.y);
+            self.col_z.push(q.z);
+        }
+        self.dist2.clear();
+        self.dist2.resize(nc, 0.0);
         for (a, &i) in self.rows.iter().enumerate() {
             let (p, g) = (self.preds[a], self.gate[a]);
             let lim = g / bonus;
@@ -568,19 +584,30 @@ impl State<'_> {
             // root (the cost) only for the rest. The margin is far above rounding, so a pair whose rounded root
             // is under `lim` is never ruled out, and the exact test below decides as before.
             let lim2 = lim * lim * (1.0 + 1e-9);
-            for (b, (&k, q)) in self.cols.iter().zip(&self.col_points).enumerate() {
-                // Most are ruled out by their x offset alone, before the other two: the squared distance is
-                // dx² plus non-negative terms, so it is over `lim2` whenever dx² is, rounding included.
-                let dx = q.x - p.x;
-                if dx * dx > lim2 {
-                    continue;
-                }
-                let d2 = (q - p).norm_squared();
+            // All of the row's squared distances first, without a branch (deciding pair by pair which to keep was
+            // a mispredicted branch on every column): `(dx² + dy²) + dz²` in that order is exactly what
+            // nalgebra's `(q - p).norm_squared()` computes for a 3-vector (it adds that to 0.0, which changes no
+            // bit of a non-negative sum or a NaN), and there is no fused multiply-add without target flags.
+            for (((d2, &x), &y), &z) in self
+                .dist2
+                .iter_mut()
+                .zip(&self.col_x)
+                .zip(&self.col_y)
+                .zip(&self.col_z)
+            {
+                let (dx, dy, dz) = (x - p.x, y - p.y, z - p.z);
+                *d2 = (dx * dx + dy * dy) + dz * dz;
+            }
+            // Then the few under the limit (a rarely taken branch, so a well predicted one). Testing dx² alone
+            // first, as this loop once did, never changed an outcome: the squared distance is dx² plus
+            // non-negative terms, so it is over `lim2` whenever dx² is, rounding included.
+            for (b, &d2) in self.dist2.iter().enumerate() {
                 if d2 > lim2 {
                     continue;
                 }
                 let d = d2.sqrt();
                 if d < lim {
+                    let k = self.cols[b];
                     let c = self.fragment_cost(i, k, d, g);
                     if c.is_finite() && c < g {
                         self.allowed.push((a, b, c));
