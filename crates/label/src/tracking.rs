@@ -1150,28 +1150,35 @@ pub fn name_leftovers(
     let mut prev_held = vec![NOT_HELD; frames * n];
     let mut next_held = vec![NOT_HELD; frames * n];
     for _ in 0..4 {
-        // For each frame and name, the last frame up to it and the first from it where the name is held.
-        for f in 0..frames {
-            for i in 0..n {
-                prev_held[f * n + i] = if holder[f * n + i] != usize::MAX {
-                    f as u32
-                } else if f > 0 {
-                    prev_held[(f - 1) * n + i]
-                } else {
-                    NOT_HELD
-                };
+        // For each frame and name, the last frame up to it and the first from it where the name is held: one
+        // running row carried frame to frame and copied out, so each frame is one pass over whole rows (the
+        // index arithmetic and bounds checks of a per-entry walk cost more than the comparisons).
+        let mut carried = vec![NOT_HELD; n];
+        for (f, (row, hold)) in prev_held
+            .chunks_exact_mut(n)
+            .zip(holder.chunks_exact(n))
+            .enumerate()
+        {
+            for (c, &h) in carried.iter_mut().zip(hold) {
+                if h != usize::MAX {
+                    *c = f as u32;
+                }
             }
+            row.copy_from_slice(&carried);
         }
-        for f in (0..frames).rev() {
-            for i in 0..n {
-                next_held[f * n + i] = if holder[f * n + i] != usize::MAX {
-                    f as u32
-                } else if f + 1 < frames {
-                    next_held[(f + 1) * n + i]
-                } else {
-                    NOT_HELD
-                };
+        carried.fill(NOT_HELD);
+        for (f, (row, hold)) in next_held
+            .chunks_exact_mut(n)
+            .zip(holder.chunks_exact(n))
+            .enumerate()
+            .rev()
+        {
+            for (c, &h) in carried.iter_mut().zip(hold) {
+                if h != usize::MAX {
+                    *c = f as u32;
+                }
             }
+            row.copy_from_slice(&carried);
         }
         let mut cands: Vec<(f64, usize, usize)> = Vec::new();
         for g in 0..nf {
