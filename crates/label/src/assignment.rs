@@ -84,7 +84,6 @@ impl Assigner {
     /// with a finite cost under its row's gate; every other pair is forbidden. For callers that know their few
     /// allowed pairs (tracking: a marker's prediction has one or two points within its gate), this skips building
     /// and scanning the mostly forbidden `rows × cols` matrix; the answer is the one the matrix would give.
-    #[allow(clippy::needless_range_loop)] // rows and columns index several arrays at once
     pub fn assign_pairs(
         &mut self,
         rows: usize,
@@ -92,9 +91,26 @@ impl Assigner {
         pairs: &[(usize, usize, f64)],
         gate: &[f64],
     ) -> Vec<Option<usize>> {
-        let mut out = vec![None; rows];
+        let mut out = Vec::new();
+        self.assign_pairs_into(rows, cols, pairs, gate, &mut out);
+        out
+    }
+
+    /// As [`Assigner::assign_pairs`], into `out` (cleared first, then one entry per row), for a caller that
+    /// solves once a frame and keeps the answer's buffer.
+    #[allow(clippy::needless_range_loop)] // rows and columns index several arrays at once
+    pub fn assign_pairs_into(
+        &mut self,
+        rows: usize,
+        cols: usize,
+        pairs: &[(usize, usize, f64)],
+        gate: &[f64],
+        out: &mut Vec<Option<usize>>,
+    ) {
+        out.clear();
+        out.resize(rows, None);
         if rows == 0 || cols == 0 || gate.len() < rows {
-            return out;
+            return;
         }
         // Union-find over rows (0..rows) and columns (rows..rows+cols).
         let n = rows + cols;
@@ -120,7 +136,7 @@ impl Assigner {
         }
         // Fast path: a row whose single candidate has no other candidate row is trivially matched.
         if degree_one && self.col_deg.iter().all(|&d| d <= 1) {
-            return out;
+            return;
         }
         out.iter_mut().for_each(|o| *o = None);
         self.root_to_comp.clear();
@@ -198,11 +214,10 @@ impl Assigner {
                     // Only reachable with NaN costs (filtered out of the pairs): fall back to greedy so a frame
                     // is never lost to a numerical oddity.
                     let mine = self.comp_pairs[c].iter().map(|&e| pairs[e]);
-                    greedy(mine, cols, &mut out);
+                    greedy(mine, cols, out);
                 }
             }
         }
-        out
     }
 }
 

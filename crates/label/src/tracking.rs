@@ -159,8 +159,11 @@ struct State<'a> {
     frag_label: Vec<Option<u32>>,
     last_seen: Vec<Option<usize>>,
     assigner: Assigner,
-    /// The allowed (row, column, cost) pairs of a [`State::solve`].
+    /// The allowed (row, column, cost) pairs of a [`State::solve`], each row's column, and the (marker,
+    /// observation) pairs of the last solve.
     allowed: Vec<(usize, usize, f64)>,
+    assignment: Vec<Option<usize>>,
+    pairs: Vec<(usize, usize)>,
     /// The columns' points of a [`State::solve`], gathered once for all its rows, one coordinate per array (so
     /// that one row's distances to all of them are computed in a loop the compiler vectorises), and one row's
     /// squared distances to them.
@@ -203,6 +206,8 @@ pub fn track(model: &BodyModel, obs: &Observations, opts: &TrackOptions) -> Trac
         last_seen: vec![None; n],
         assigner: Assigner::new(),
         allowed: Vec::new(),
+        assignment: Vec::new(),
+        pairs: Vec::new(),
         col_x: Vec::new(),
         col_y: Vec::new(),
         col_z: Vec::new(),
@@ -409,7 +414,9 @@ impl State<'_> {
         }
         self.cols.clear();
         self.cols.extend(r.clone());
-        let mut pairs = self.solve();
+        // The pair list is a buffer kept across frames, taken out while `set` needs the whole state.
+        let mut pairs = std::mem::take(&mut self.pairs);
+        self.solve(&mut pairs);
         // A segment that accelerates (or has no velocity yet, right after a boot) is predicted off by a common
         // shift, which can slide a dense cluster (a foot) by one marker. Correct each prediction by the mean
         // residual of its group, and solve again.
@@ -444,12 +451,13 @@ impl State<'_> {
             }
             if worst > 3.0 {
                 std::mem::swap(&mut self.preds, &mut self.corrected);
-                pairs = self.solve();
+                self.solve(&mut pairs);
             }
         }
         for &(i, k) in &pairs {
             self.set(f, i, k);
         }
+        self.pairs = pairs;
         self.after_pass1(f, r, m, last_attempt);
     }
 
@@ -476,7 +484,8 @@ impl State<'_> {
                     self.cols.push(k);
                 }
             }
-            let newly = self.solve();
+            let mut newly = std::mem::take(&mut self.pairs);
+            self.solve(&mut newly);
             for &(i, k) in &newly {
                 self.set(f, i, k);
             }
@@ -485,7 +494,7 @@ impl State<'_> {
             self.frame_pos.clear();
             self.frame_pos
                 .extend_from_slice(&self.pos[f * n..(f + 1) * n]);
-            for (i, k) in newly {
+            for &(i, k) in &newly {
                 let (checks, fails) =
                     self.model
                         .check_marker(i, &self.obs.points[k], &self.frame_pos);
@@ -494,6 +503,7 @@ impl State<'_> {
                     self.pos[f * n + i] = None;
                 }
             }
+            self.pairs = newly;
         }
         // Look for markers still missing, now and then.
         if f.is_multiple_of(self.opts.recover_interval.max(1)) {
@@ -554,12 +564,13 @@ impl State<'_> {
         }
     }
 
-    /// Solves the gated assignment of `rows` (with `preds`, `gate`) to observation indices `cols`; returns the
-    /// (marker, observation) pairs.
-    fn solve(&mut self) -> Vec<(usize, usize)> {
+    /// Solves the gated assignment of `rows` (with `preds`, `gate`) to observation indices `cols`; `out` is
+    /// given the (marker, observation) pairs.
+    fn solve(&mut self, out: &mut Vec<(usize, usize)>) {
+        out.clear();
         let (nr, nc) = (self.rows.len(), self.cols.len());
         if nr == 0 || nc == 0 {
-            return Vec::new();
+            return;
         }
         // Only the allowed pairs, for the assigner: a prediction has one or two points within its gate.
         self.allowed.clear();
@@ -615,16 +626,13 @@ impl State<'_> {
                 }
             }
         }
-        let assignment = self
-            .assigner
-            .assign_pairs(nr, nc, &self.allowed, &self.gate);
-        let mut out = Vec::new();
-        for (a, col) in assignment.into_iter().enumerate() {
-            if let Some(b) = col {
+        self.assigner
+            .assign_pairs_into(nr, nc, &self.allowed, &self.gate, &mut self.assignment);
+        for (a, col) in self.assignment.iter().enumerate() {
+            if let Some(b) = *col {
                 out.push((self.rows[a], self.cols[b]));
             }
         }
-        out
     }
 
     /// Where marker `i` should be in frame `f` given its group mates already assigned there, and the gate.
