@@ -484,10 +484,13 @@ pub fn detect_input(trial: &Trial) -> InputKind {
 /// percentile (real motion has a smooth, heavy-tailed acceleration; a swap is an outlier far beyond it).
 pub fn jump_threshold(trial: &Trial, floor: f64) -> f64 {
     let (frames, nt) = (trial.frames(), trial.markers());
-    let mut acc = Vec::new();
     let stride = (frames * nt / 50_000).max(1);
-    for t in 0..nt {
-        for f in (2..frames).step_by(stride) {
+    let mut acc = Vec::with_capacity(frames.saturating_sub(2).div_ceil(stride) * nt);
+    // Frame by frame, the trial's own order (it is stored frame-major): walking one trajectory at a time jumped a
+    // whole frame's worth of memory for every value. The same values in another order, and the percentile below
+    // (an element of a total order) does not depend on the order.
+    for f in (2..frames).step_by(stride) {
+        for t in 0..nt {
             if let (Some(a), Some(b), Some(c)) =
                 (trial.get(f, t), trial.get(f - 1, t), trial.get(f - 2, t))
             {
