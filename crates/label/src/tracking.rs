@@ -815,14 +815,13 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
         }
         (c, cnt)
     };
+    // A fragment's list is in frame order, so its frames in `from..=to` are one run of it, found by bisection
+    // rather than copied out by a filter before the sample is taken.
     let sample_of = |list: &[(usize, usize)], from: usize, to: usize| -> Vec<usize> {
-        let frames_in: Vec<usize> = list
-            .iter()
-            .map(|x| x.0)
-            .filter(|&f| f >= from && f <= to)
-            .collect();
-        let step = (frames_in.len() / 30).max(1);
-        frames_in.into_iter().step_by(step).collect()
+        let lo = list.partition_point(|x| x.0 < from);
+        let hi = lo + list[lo..].partition_point(|x| x.0 <= to);
+        let step = ((hi - lo) / 30).max(1);
+        list[lo..hi].iter().step_by(step).map(|x| x.0).collect()
     };
     // Swap partners: the nearest template neighbours (tracking confuses markers that are close; a large marker
     // set has dozens of neighbours within reach, and trying them all made this pass the labeller's slowest).
