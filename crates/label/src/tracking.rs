@@ -1122,9 +1122,12 @@ pub fn name_leftovers(
         .collect();
     // The predicted position and the gate it comes with: the rigid group's fit, else (across joints, looser) the
     // fit of the nearest held neighbours.
-    let predict = |holder: &[usize], f: usize, i: usize| -> Option<(Point3<f64>, f64)> {
-        let mut src = Vec::with_capacity(8);
-        let mut dst = Vec::with_capacity(8);
+    // Its point pairs in two buffers kept from call to call (it is called for every sampled frame of every
+    // candidate name).
+    let (mut src, mut dst) = (Vec::new(), Vec::new());
+    let mut predict = |holder: &[usize], f: usize, i: usize| -> Option<(Point3<f64>, f64)> {
+        src.clear();
+        dst.clear();
         for &k in &model.groups[i] {
             let h = holder[f * n + k];
             if h != usize::MAX {
@@ -1155,38 +1158,66 @@ pub fn name_leftovers(
     // Rounds: names given in one make predictions possible in the next.
     const NOT_HELD: u32 = u32::MAX;
     let mut prev_held = vec![NOT_HELD; frames * n];
+    // Each candidate name's distances over the sample, kept from one to the next.
+    let mut d: Vec<f64> = Vec::new();
     let mut next_held = vec![NOT_HELD; frames * n];
-    for _ in 0..4 {
-        // For each frame and name, the last frame up to it and the first from it where the name is held: one
-        // running row carried frame to frame and copied out, so each frame is one pass over whole rows (the
-        // index arithmetic and bounds checks of a per-entry walk cost more than the comparisons).
-        let mut carried = vec![NOT_HELD; n];
-        for (f, (row, hold)) in prev_held
-            .chunks_exact_mut(n)
-            .zip(holder.chunks_exact(n))
-            .enumerate()
-        {
-            for (c, &h) in carried.iter_mut().zip(hold) {
-                if h != usize::MAX {
-                    *c = f as u32;
+    // The names given in the last round: only their columns of `prev_held` and `next_held` can have changed.
+    let mut renamed: Vec<usize> = Vec::new();
+    for round in 0..4 {
+        // For each frame and name, the last frame up to it and the first from it where the name is held. In the
+        // first round for every name: one running row carried frame to frame and copied out, so each frame is one
+        // pass over whole rows (the index arithmetic and bounds checks of a per-entry walk cost more than the
+        // comparisons). After that only for the names just given; the others' columns of `holder` are as they
+        // were, and so are theirs.
+        if round == 0 {
+            let mut carried = vec![NOT_HELD; n];
+            for (f, (row, hold)) in prev_held
+                .chunks_exact_mut(n)
+                .zip(holder.chunks_exact(n))
+                .enumerate()
+            {
+                for (c, &h) in carried.iter_mut().zip(hold) {
+                    if h != usize::MAX {
+                        *c = f as u32;
+                    }
+                }
+                row.copy_from_slice(&carried);
+            }
+            carried.fill(NOT_HELD);
+            for (f, (row, hold)) in next_held
+                .chunks_exact_mut(n)
+                .zip(holder.chunks_exact(n))
+                .enumerate()
+                .rev()
+            {
+                for (c, &h) in carried.iter_mut().zip(hold) {
+                    if h != usize::MAX {
+                        *c = f as u32;
+                    }
+                }
+                row.copy_from_slice(&carried);
+            }
+        } else {
+            renamed.sort_unstable();
+            renamed.dedup();
+            for &i in &renamed {
+                let mut c = NOT_HELD;
+                for f in 0..frames {
+                    if holder[f * n + i] != usize::MAX {
+                        c = f as u32;
+                    }
+                    prev_held[f * n + i] = c;
+                }
+                c = NOT_HELD;
+                for f in (0..frames).rev() {
+                    if holder[f * n + i] != usize::MAX {
+                        c = f as u32;
+                    }
+                    next_held[f * n + i] = c;
                 }
             }
-            row.copy_from_slice(&carried);
         }
-        carried.fill(NOT_HELD);
-        for (f, (row, hold)) in next_held
-            .chunks_exact_mut(n)
-            .zip(holder.chunks_exact(n))
-            .enumerate()
-            .rev()
-        {
-            for (c, &h) in carried.iter_mut().zip(hold) {
-                if h != usize::MAX {
-                    *c = f as u32;
-                }
-            }
-            row.copy_from_slice(&carried);
-        }
+        renamed.clear();
         let mut cands: Vec<(f64, usize, usize)> = Vec::new();
         for g in 0..nf {
             let list = &frag_obs[g];
@@ -1282,12 +1313,10 @@ pub fn name_leftovers(
                 {
                     continue;
                 }
-                let mut d: Vec<f64> = sample
-                    .iter()
-                    .filter_map(|&(f, k)| {
-                        predict(&holder, f, i).map(|(q, gate)| (obs.points[k] - q).norm() / gate)
-                    })
-                    .collect();
+                d.clear();
+                d.extend(sample.iter().filter_map(|&(f, k)| {
+                    predict(&holder, f, i).map(|(q, gate)| (obs.points[k] - q).norm() / gate)
+                }));
                 if 2 * d.len() < sample.len() {
                     if cont.is_finite() {
                         scored.push((cont, i));
@@ -1319,6 +1348,7 @@ pub fn name_leftovers(
                 holder[f * n + i] = k;
             }
             names[g] = Some(i as u32);
+            renamed.push(i);
             got += 1;
         }
         total += got;
