@@ -385,10 +385,12 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
         .chunks_exact(model.coarse.len().max(1))
         .enumerate()
     {
+        // `capped` is `f64::min` for a distance that is never NaN (and gives the cap for a NaN, as it does),
+        // without its NaN test in this innermost loop.
+        let capped = |d: f64| if d < cap2 { d } else { cap2 };
         let mut s = 0.0;
         for rq in rotated {
-            let x = data_centre + rq;
-            s += coarse_cloud.nearest2(&x).min(cap2);
+            s += capped(coarse_cloud.nearest2(&(data_centre + rq)));
             if s > limit {
                 break;
             }
@@ -478,7 +480,7 @@ pub fn refine_and_verify(
             None => break,
         }
     }
-    let grown = grow(model, points, &mut assignment);
+    let grown = grow(model, points, spacing, &mut assignment);
     for (i, a) in assignment.iter().enumerate() {
         pos[i] = a.map(|j| points[j]);
     }
@@ -844,54 +846,58 @@ pub fn recover(
 /// template's bounds for those pairs. This reaches limbs whose segments have too few markers to be fitted
 /// rigidly (a thigh with a wand and a knee marker), with no assumption about the pose. Rounds repeat while
 /// markers are added; each round is an optimal assignment on the mean normalised excess. Returns which markers
-/// were added.
+/// were added. The distances between points are `spacing`'s: the same roots, so the same costs to the bit, where
+/// each (missing marker, free point, placed neighbour) used to take its own.
 pub fn grow(
     model: &BodyModel,
     points: &[Point3<f64>],
+    spacing: &Spacing,
     assignment: &mut [Option<usize>],
 ) -> Vec<bool> {
     let n = model.len();
     let mut grown = vec![false; n];
+    let mut used = vec![false; points.len()];
+    let (mut rows, mut cols, mut cost) = (Vec::new(), Vec::new(), Vec::new());
+    // Per missing marker, its placed neighbours: the point each sits on, its bounds, their middle and half-width
+    // (at least 1 mm).
+    let mut near: Vec<(usize, f64, f64, f64, f64)> = Vec::new();
     for _round in 0..4 {
-        let mut used = vec![false; points.len()];
+        used.iter_mut().for_each(|u| *u = false);
         for j in assignment.iter().flatten() {
             used[*j] = true;
         }
-        let rows: Vec<usize> = (0..n).filter(|&i| assignment[i].is_none()).collect();
-        let cols: Vec<usize> = (0..points.len()).filter(|&j| !used[j]).collect();
+        rows.clear();
+        rows.extend((0..n).filter(|&i| assignment[i].is_none()));
+        cols.clear();
+        cols.extend((0..points.len()).filter(|&j| !used[j]));
         if rows.is_empty() || cols.is_empty() {
             break;
         }
-        let placed: Vec<(usize, Point3<f64>)> = assignment
-            .iter()
-            .enumerate()
-            .filter_map(|(k, a)| a.map(|j| (k, points[j])))
-            .collect();
-        let mut cost = vec![f64::INFINITY; rows.len() * cols.len()];
+        cost.clear();
+        cost.resize(rows.len() * cols.len(), f64::INFINITY);
         for (a, &i) in rows.iter().enumerate() {
-            let near: Vec<(Point3<f64>, f64, f64)> = placed
-                .iter()
-                .filter_map(|&(k, q)| {
-                    let (lo, hi) = model.bounds[i * n + k];
-                    (lo.is_finite() && model.reference_near[i * n + k]).then_some((q, lo, hi))
-                })
-                .collect();
+            near.clear();
+            near.extend(assignment.iter().enumerate().filter_map(|(k, at)| {
+                let j = (*at)?;
+                let (lo, hi) = model.bounds[i * n + k];
+                (lo.is_finite() && model.reference_near[i * n + k])
+                    .then(|| (j, lo, hi, 0.5 * (lo + hi), (0.5 * (hi - lo)).max(1.0)))
+            }));
             if near.len() < 2 {
                 continue;
             }
             for (b, &j) in cols.iter().enumerate() {
                 let mut excess = 0.0;
                 let mut bad = false;
-                for &(q, lo, hi) in &near {
-                    let d = (points[j] - q).norm();
+                for &(q, lo, hi, mid, half) in &near {
+                    let d = spacing.get(j, q);
                     let e = (lo - d).max(d - hi).max(0.0);
                     if e > 0.0 {
                         bad = true;
                         break;
                     }
                     // Prefer points in the middle of their ranges.
-                    let mid = 0.5 * (lo + hi);
-                    excess += ((d - mid) / (0.5 * (hi - lo)).max(1.0)).abs();
+                    excess += ((d - mid) / half).abs();
                 }
                 if !bad {
                     cost[a * cols.len() + b] = excess / near.len() as f64;
