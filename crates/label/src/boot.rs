@@ -369,11 +369,11 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
         return None;
     }
     let data_centre = median_point(points)?;
-    let coarse_cloud = CoarseCloud::new(points);
     // Coarse score: capped squared nearest distance, so that limbs in another pose and missing markers cost a
     // bounded amount instead of dominating; over a spread subset of the markers, which ranks the grid's
     // rotations as well as all of them do at a fraction of the cost.
-    let cap2 = 120.0f64 * 120.0;
+    let cap = 120.0f64;
+    let coarse_cloud = CoarseCloud::new(points, cap);
     // Only the best rotations matter (the candidates are picked from the top of the ranking), so a rotation
     // whose partial sum already exceeds the worst of the best KEEP found so far is dropped early: the sum only
     // grows.
@@ -385,12 +385,9 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
         .chunks_exact(model.coarse.len().max(1))
         .enumerate()
     {
-        // `capped` is `f64::min` for a distance that is never NaN (and gives the cap for a NaN, as it does),
-        // without its NaN test in this innermost loop.
-        let capped = |d: f64| if d < cap2 { d } else { cap2 };
         let mut s = 0.0;
         for rq in rotated {
-            s += capped(coarse_cloud.nearest2(&(data_centre + rq)));
+            s += coarse_cloud.nearest2_capped(&(data_centre + rq));
             if s > limit {
                 break;
             }
@@ -1132,39 +1129,110 @@ impl Cloud {
 }
 
 /// A frame's points in single precision, for the boot's coarse search: it ranks rotations on distances capped
-/// at 120 mm, for which single precision (coordinates to a micrometre at 10 m) is plenty and fits twice as many
-/// lanes as [`Cloud`]; the ICP's nearest point stays in double precision.
+/// at `cap` (120 mm), for which single precision (coordinates to a micrometre at 10 m) is plenty and fits twice as
+/// many lanes as [`Cloud`]; the ICP's nearest point stays in double precision.
+///
+/// The points are sorted into slabs along the axis they spread most on, each slab a little wider than the cap,
+/// so a query scans only its own slab and the two beside it: the few points within the cap of it are all there,
+/// and a point any farther off along that axis has a squared distance over the cap's in single precision too,
+/// whose capped value is the cap either way. The capped distance is therefore the full scan's to the bit; the
+/// scan over every point for each of 24 markers under 600 rotations was the largest part of a boot.
 struct CoarseCloud {
     x: Vec<f32>,
     y: Vec<f32>,
     z: Vec<f32>,
+    /// The axis the slabs cut (0, 1 or 2), the start of the first slab on it, and the slabs' width.
+    axis: usize,
+    origin: f64,
+    width: f64,
+    /// Where each slab's points start in the sorted coordinates; one more entry, the end of the last.
+    start: Vec<usize>,
+    cap2: f32,
 }
 
+/// Slabs at most, whatever the spread of the points (a far ghost widens them instead).
+const MAX_SLABS: usize = 4096;
+
 impl CoarseCloud {
-    fn new(points: &[Point3<f64>]) -> CoarseCloud {
-        // Padded to whole lanes with points too far away to ever be the nearest.
-        let len = points.len().div_ceil(LANES32) * LANES32;
+    fn new(points: &[Point3<f64>], cap: f64) -> CoarseCloud {
+        let extent = |c: usize| {
+            points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p[c]), hi.max(p[c]))
+                })
+        };
+        let ranges = [extent(0), extent(1), extent(2)];
+        let axis = (0..3)
+            .max_by(|&a, &b| {
+                let (ra, rb) = (ranges[a].1 - ranges[a].0, ranges[b].1 - ranges[b].0);
+                ra.total_cmp(&rb)
+            })
+            .unwrap_or(0);
+        let (lo, hi) = ranges[axis];
+        let (origin, span) = if lo.is_finite() && hi.is_finite() {
+            (lo, hi - lo)
+        } else {
+            (0.0, 0.0)
+        };
+        // A margin over the cap, so that rounding in the slab arithmetic can never put a point within the cap two
+        // slabs away (a millimetre, against errors of a micrometre at 10 m).
+        let width = (cap + 1.0).max(span / MAX_SLABS as f64);
+        let slabs = ((span / width) as usize + 1).min(MAX_SLABS + 1);
+        let slab_of = |v: f64| (((v - origin) / width) as usize).min(slabs - 1);
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        order.sort_by_key(|&j| slab_of(points[j][axis]));
+        let mut start = vec![0usize; slabs + 1];
+        for &j in &order {
+            start[slab_of(points[j][axis]) + 1] += 1;
+        }
+        for s in 0..slabs {
+            start[s + 1] += start[s];
+        }
+        // Padded with whole lanes of points too far away to ever be within the cap, so that a scan may run on
+        // to the next lane boundary past any slab.
+        let len = points.len() + LANES32;
         let coord = |c: usize| {
             (0..len)
-                .map(|j| points.get(j).map_or(1e18, |p| p[c] as f32))
+                .map(|k| order.get(k).map_or(1e18, |&j| points[j][c] as f32))
                 .collect()
         };
         CoarseCloud {
             x: coord(0),
             y: coord(1),
             z: coord(2),
+            axis,
+            origin,
+            width,
+            start,
+            cap2: (cap * cap) as f32,
         }
     }
 
-    /// Squared distance from `q` to the nearest point, in single precision.
-    fn nearest2(&self, q: &Point3<f64>) -> f64 {
+    /// Squared distance from `q` to the nearest point, in single precision, or the cap's square when there is
+    /// none within the cap.
+    fn nearest2_capped(&self, q: &Point3<f64>) -> f64 {
+        let v = (q[self.axis] - self.origin) / self.width;
+        // Slabs s - 1, s and s + 1 (as far as they exist) hold every point within the cap along the axis.
+        let slabs = self.start.len() - 1;
+        let cap2 = f64::from(self.cap2);
+        if !(v > -1.0 && v < (slabs + 1) as f64) {
+            return cap2;
+        }
+        let s = (v + 1.0) as usize; // the slab's index plus one, so that slab -1 is 0
+        let (first, last) = (s.saturating_sub(2), s.min(slabs - 1));
+        let (from, to) = (self.start[first], self.start[last + 1]);
+        if from >= to {
+            return cap2;
+        }
+        let lanes = (to - from).div_ceil(LANES32) * LANES32;
         let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
         let mut best = [f32::INFINITY; LANES32];
-        for ((xs, ys), zs) in self
-            .x
+        let range = from..from + lanes;
+        for ((xs, ys), zs) in self.x[range.clone()]
             .chunks_exact(LANES32)
-            .zip(self.y.chunks_exact(LANES32))
-            .zip(self.z.chunks_exact(LANES32))
+            .zip(self.y[range.clone()].chunks_exact(LANES32))
+            .zip(self.z[range].chunks_exact(LANES32))
         {
             for l in 0..LANES32 {
                 let (dx, dy, dz) = (xs[l] - qx, ys[l] - qy, zs[l] - qz);
@@ -1176,7 +1244,8 @@ impl CoarseCloud {
         // seven, once per query. The lanes never hold a NaN, so the least value is the same in any order.
         let min = |a: f32, b: f32| if b < a { b } else { a };
         let h: [f32; 4] = std::array::from_fn(|l| min(best[l], best[l + 4]));
-        f64::from(min(min(h[0], h[2]), min(h[1], h[3])))
+        let least = f64::from(min(min(h[0], h[2]), min(h[1], h[3])));
+        if least < cap2 { least } else { cap2 }
     }
 }
 
@@ -1249,11 +1318,19 @@ mod tests {
             let points: Vec<Point3<f64>> = (0..m)
                 .map(|_| Point3::new(600.0 * next(), 400.0 * next(), 900.0 + 1800.0 * next()))
                 .collect();
-            let coarse = CoarseCloud::new(&points);
+            let cap = 120.0f64;
+            let cap2 = cap * cap;
+            let coarse = CoarseCloud::new(&points, cap);
             let cloud = Cloud::new(points.iter().copied());
-            let cap2 = 120.0f64 * 120.0;
-            for _ in 0..200 {
-                let q = Point3::new(900.0 * next(), 700.0 * next(), 900.0 + 2600.0 * next());
+            let mut within = 0;
+            for k in 0..200 {
+                // Half anywhere, half within a few centimetres of a point (where the cap does not decide).
+                let q = if k % 2 == 0 {
+                    Point3::new(900.0 * next(), 700.0 * next(), 900.0 + 2600.0 * next())
+                } else {
+                    let near = points[((next() + 0.5) * m as f64) as usize % m];
+                    near + Vector3::new(next(), next(), next()) * 200.0
+                };
                 let d2: Vec<f64> = points.iter().map(|p| (p - q).norm_squared()).collect();
                 let (mut at, mut least) = (usize::MAX, f64::INFINITY);
                 for (j, &d) in d2.iter().enumerate() {
@@ -1271,8 +1348,14 @@ mod tests {
                         dx * dx + dy * dy + dz * dz
                     })
                     .fold(f32::INFINITY, |a, b| if b < a { b } else { a });
-                assert_eq!(coarse.nearest2(&q).min(cap2), f64::from(scan).min(cap2));
+                assert_eq!(coarse.nearest2_capped(&q), f64::from(scan).min(cap2));
+                within += usize::from(f64::from(scan) < cap2);
             }
+            // The queries near the points are mostly within the cap: the slabs decide those.
+            assert!(
+                within >= 60,
+                "case {case}: only {within} queries within the cap"
+            );
         }
     }
 
