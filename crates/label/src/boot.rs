@@ -929,34 +929,23 @@ pub fn grow(
 }
 
 /// A few ICP steps of one segment alone, pairing each marker with its nearest point among `free` (whose
-/// [`Cloud`] is `cloud`).
+/// [`Cloud`] is `cloud`). Steps as in [`trimmed_icp`].
 fn segment_icp(
     model: &BodyModel,
     seg: &[usize],
     points: &[Point3<f64>],
     free: &[usize],
     cloud: &Cloud,
-    mut t: Isometry3<f64>,
+    t: Isometry3<f64>,
 ) -> Isometry3<f64> {
-    let mut src = Vec::with_capacity(seg.len());
-    let mut dst = Vec::with_capacity(seg.len());
-    for cut in [60.0, 40.0, 25.0] {
-        src.clear();
-        dst.clear();
-        for &i in seg {
-            let x = t * model.reference[i];
-            let (c, d2) = cloud.nearest(&x);
-            if d2 < cut * cut {
-                src.push(model.reference[i]);
-                dst.push(points[free[c]]);
-            }
-        }
-        match kabsch(&src, &dst) {
-            Some(next) => t = next,
-            None => break,
-        }
-    }
-    t
+    shrinking_icp(
+        seg.iter().map(|&i| model.reference[i]),
+        |c| points[free[c]],
+        cloud,
+        t,
+        &[60.0, 40.0, 25.0],
+        1,
+    )
 }
 
 /// ICP with a shrinking cut-off: each template point is paired with its nearest data point, pairs beyond the
@@ -965,31 +954,69 @@ fn trimmed_icp(
     reference: &[Point3<f64>],
     points: &[Point3<f64>],
     cloud: &Cloud,
-    mut t: Isometry3<f64>,
+    t: Isometry3<f64>,
 ) -> Isometry3<f64> {
     let cuts = [
         250.0, 180.0, 130.0, 100.0, 80.0, 60.0, 50.0, 40.0, 40.0, 40.0,
     ];
-    let mut src = Vec::with_capacity(reference.len());
-    let mut dst = Vec::with_capacity(reference.len());
-    for cut in cuts {
+    shrinking_icp(reference.iter().copied(), |j| points[j], cloud, t, &cuts, 3)
+}
+
+/// The steps of [`trimmed_icp`] and [`segment_icp`]: under each cut-off in turn, every reference point (placed
+/// by `t`) is paired with its nearest point in `cloud` (`point` gives the point of a cloud index), the pairs
+/// within the cut-off are fitted rigidly, and that fit is the next `t`; it stops early when fewer than `least`
+/// pairs are within the cut-off, or when they cannot be fitted.
+///
+/// Once the fit stops moving, the steps repeat work: a step whose `t` is the one the nearest points were last
+/// found for finds the same points again, and when the fit that made `t` started from that same `t` and used
+/// the same pairs, fitting them again gives `t` once more. Both are skipped, which leaves every fit and the
+/// result exactly as the plain loop makes them.
+fn shrinking_icp(
+    reference: impl Iterator<Item = Point3<f64>> + Clone,
+    point: impl Fn(usize) -> Point3<f64>,
+    cloud: &Cloud,
+    mut t: Isometry3<f64>,
+    cuts: &[f64],
+    least: usize,
+) -> Isometry3<f64> {
+    let mut src = Vec::new();
+    let mut dst = Vec::new();
+    // The nearest point (index, squared distance) of each reference point under `found_for`.
+    let mut nearest: Vec<(usize, f64)> = Vec::new();
+    let mut found_for: Option<Isometry3<f64>> = None;
+    // Which reference points the last fit used (the fit that made `t`).
+    let (mut used, mut used_before): (Vec<bool>, Vec<bool>) = (Vec::new(), Vec::new());
+    for &cut in cuts {
+        let fresh = found_for != Some(t);
+        if fresh {
+            nearest.clear();
+            nearest.extend(reference.clone().map(|q| cloud.nearest(&(t * q))));
+            found_for = Some(t);
+        }
         src.clear();
         dst.clear();
-        for q in reference {
-            let x = t * q;
-            let (j, d2) = cloud.nearest(&x);
-            if d2 < cut * cut {
-                src.push(*q);
-                dst.push(points[j]);
+        used.clear();
+        for (q, &(j, d2)) in reference.clone().zip(&nearest) {
+            let within = d2 < cut * cut;
+            used.push(within);
+            if within {
+                src.push(q);
+                dst.push(point(j));
             }
         }
-        if src.len() < 3 {
+        if src.len() < least {
             break;
+        }
+        // The same pairs as the fit that made `t`: the nearest points were found for the `t` that fit started
+        // from, which is `t` again (it did not move), and the same ones are within the cut-off.
+        if !fresh && used == used_before {
+            continue;
         }
         match kabsch(&src, &dst) {
             Some(next) => t = next,
             None => break,
         }
+        std::mem::swap(&mut used, &mut used_before);
     }
     t
 }
