@@ -198,7 +198,9 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
         (Some(l), InputKind::Points) => Some(crate::linking::link(&mut obs, l)),
         _ => None,
     };
-    let tracked = track(model, &obs, &options.track);
+    let mut tracked = track(model, &obs, &options.track);
+    // Used below, not part of what the labelling reports.
+    let first_boots = std::mem::take(&mut tracked.first_boots);
     let mut span = vec![(usize::MAX, 0usize); linked.unwrap_or(frag_traj.len())];
     for f in 0..frames {
         for k in obs.frame(f) {
@@ -270,6 +272,11 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
             cross_boots(options, model, frames),
             options.cross_margin,
             &options.track.boot,
+            // The first boot's attempts are boots of frames spread over the trial against this same model
+            // when no pair was dropped: a stretch holding one of them uses it instead of booting a frame of its
+            // own. Against the model with loose pairs dropped they are not what its boot would give (taking
+            // them there cost the static turn up to 8 points under clean + so3).
+            if refined.is_none() { &first_boots } else { &[] },
         );
         crate::tracking::refine_fragments(model, &obs, &mut frag_names);
         crate::tracking::name_leftovers(model, &obs, &mut frag_names, &options.leftovers);

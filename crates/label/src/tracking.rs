@@ -146,6 +146,9 @@ pub struct Tracked {
     /// Boots tried and accepted (the first boot's attempts included).
     pub boot_attempts: usize,
     pub boots_accepted: usize,
+    /// The first boot's accepted attempts, by frame: each an independent labelling of its frame, which
+    /// [`cross_check_boots`] may use instead of booting a frame of its own.
+    pub first_boots: Vec<(usize, Vec<Option<usize>>)>,
 }
 
 struct State<'a> {
@@ -178,6 +181,7 @@ struct State<'a> {
     reboots: Vec<usize>,
     attempts: usize,
     accepted: usize,
+    first_boots: Vec<(usize, Vec<Option<usize>>)>,
     /// The previous frame was (re)booted: no velocity is known yet.
     fresh: bool,
     /// Frames between re-boot attempts while nothing is held, doubled after each failure.
@@ -211,6 +215,7 @@ pub fn track(model: &BodyModel, obs: &Observations, opts: &TrackOptions) -> Trac
         dst: Vec::new(),
         reboots: Vec::new(),
         attempts: 0,
+        first_boots: Vec::new(),
         accepted: 0,
         fresh: true,
         backoff: 1,
@@ -228,6 +233,7 @@ pub fn track(model: &BodyModel, obs: &Observations, opts: &TrackOptions) -> Trac
             reboots: Vec::new(),
             boot_attempts: st.attempts,
             boots_accepted: 0,
+            first_boots: st.first_boots,
         };
     };
     let frag_at_boot = st.frag_label.clone();
@@ -251,6 +257,7 @@ pub fn track(model: &BodyModel, obs: &Observations, opts: &TrackOptions) -> Trac
         reboots: st.reboots,
         boot_attempts: st.attempts,
         boots_accepted: st.accepted,
+        first_boots: st.first_boots,
     }
 }
 
@@ -310,6 +317,9 @@ impl State<'_> {
             };
             // Good enough to stop looking: a few millimetres per marker from its prediction.
             let perfect = bt.accepted && bt.score < 3.0 * self.n as f64;
+            if bt.accepted {
+                self.first_boots.push((f, bt.assignment.clone()));
+            }
             if better {
                 best = Some((f, bt));
             }
@@ -1296,7 +1306,9 @@ const SEGMENT_MARGIN: f64 = 0.001;
 /// first boot carried by tracking for the whole trial (two ankle markers swapped at the boot frame, say) is
 /// repaired.
 ///
-/// Each of `boots` frames (the fullest frame of each of `boots` equal stretches) is booted on its own. Where an
+/// Each of `boots` frames (the fullest frame of each of `boots` equal stretches) is booted on its own; a stretch
+/// holding a frame of `known` (accepted boots made already, by frame, against this model: the first boot's
+/// attempts) takes the first of those instead of a boot of its own (eight of the tennis serve's nine). Where an
 /// accepted boot names fragments differently, its names are tried on those whole fragments (an overlapping
 /// fragment that held a taken name gets the name given up, when free, else none) and kept when the whole
 /// labelling then fits the template's pair distances better: the mean of |distance − template mean| / tolerance
@@ -1314,6 +1326,7 @@ pub fn cross_check_boots(
     boots: usize,
     margin: f64,
     options: &BootOptions,
+    known: &[(usize, Vec<Option<usize>>)],
 ) -> usize {
     let n = model.len();
     let nf = names.len();
@@ -1379,16 +1392,23 @@ pub fn cross_check_boots(
         if 4 * obs.frame(f).len() < 3 * top.min(n) {
             continue;
         }
-        let r = obs.frame(f);
-        let Some(bt) = boot(model, &obs.points[r.clone()], options) else {
-            continue;
+        let (f, assignment) = match known.iter().find(|k| (lo..hi).contains(&k.0)) {
+            Some(k) => (k.0, k.1.clone()),
+            None => {
+                let r = obs.frame(f);
+                let Some(bt) = boot(model, &obs.points[r.clone()], options) else {
+                    continue;
+                };
+                if !bt.accepted {
+                    continue;
+                }
+                (f, bt.assignment)
+            }
         };
-        if !bt.accepted {
-            continue;
-        }
+        let r = obs.frame(f);
         // The renamings this boot asks for, by (current name, new name), each counted once per boot.
         let mut asked: Vec<(u32, u32)> = Vec::new();
-        for (i, j) in bt.assignment.iter().enumerate() {
+        for (i, j) in assignment.iter().enumerate() {
             let Some(j) = *j else { continue };
             let g = obs.fragment[r.start + j];
             if g != NO_FRAGMENT
@@ -1406,7 +1426,7 @@ pub fn cross_check_boots(
                 None => renames.push((p, 1)),
             }
         }
-        booted.push((f, bt.assignment));
+        booted.push((f, assignment));
     }
     let accepted_boots = booted.len();
     let asked_by = |m: u32, i: u32| renames.iter().find(|e| e.0 == (m, i)).map_or(0, |e| e.1);
