@@ -11,6 +11,9 @@ const FILES: &[&str] = &[
     "sample_17__128analogchannels.c3d",
 ];
 
+#[path = "shared/allocator.rs"]
+mod allocator;
+
 fn main() {
     divan::main();
 }

@@ -14,6 +14,9 @@ use label::registration::objective::{Distance, Objective};
 use label::synthetic::{TurningOptions, shuffle_columns, turning_figure};
 use label::template::Template;
 
+#[path = "shared/allocator.rs"]
+mod allocator;
+
 fn main() {
     divan::main();
 }

@@ -23,6 +23,9 @@ use nalgebra::Rotation3;
 mod soma;
 use soma::{soma_input, trial};
 
+#[path = "shared/allocator.rs"]
+mod allocator;
+
 fn main() {
     divan::main();
 }

@@ -14,6 +14,9 @@ use std::process::ExitCode;
 #[path = "../benches/shared/soma.rs"]
 mod soma;
 
+#[path = "../benches/shared/allocator.rs"]
+mod allocator;
+
 fn main() -> ExitCode {
     let which = std::env::args().nth(1).unwrap_or_else(|| "39".into());
     let (name, form) = match which.as_str() {

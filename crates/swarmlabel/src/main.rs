@@ -5,6 +5,12 @@
 
 use std::process::ExitCode;
 
+/// mimalloc rather than the system allocator: the labeller makes and drops many short vectors per trial, and
+/// glibc's malloc, with the pages it hands back and faults in again, cost it 7–8% of its time (the tennis serve
+/// at 20,800 → 22,500 frames/s, dataWithNaNsWithSpaces at 14,300 → 15,500, fastest of 25 runs each).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use clap::{Parser, Subcommand};
 
 mod batch;
