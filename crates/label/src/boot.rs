@@ -417,7 +417,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     }
     let mut assigner = Assigner::new();
     let spacing = Spacing::new(model, points);
-    let cloud = Cloud::new(points.iter().copied());
+    let cloud = SortedCloud::new(points.iter().copied());
     let mut best: Option<Boot> = None;
     for r in chosen {
         let init = Isometry3::from_parts(
@@ -551,7 +551,7 @@ pub fn articulate(
     const CAP: f64 = 30.0;
     let mut is_near: Vec<bool> = Vec::new();
     // The segment fits below ask for nearest points thousands of times per call: over lane-wise clouds.
-    let free_cloud = Cloud::new(free.iter().map(|&j| points[j]));
+    let free_cloud = SortedCloud::new(free.iter().map(|&j| points[j]));
     let mut near_cloud = Cloud::new([]);
     // Capped fit of a segment's markers to the points near it; stops as soon as it exceeds `limit`.
     let fit_within = |seg: &[usize], t: &Isometry3<f64>, near: &Cloud, limit: f64| -> f64 {
@@ -935,7 +935,7 @@ fn segment_icp(
     seg: &[usize],
     points: &[Point3<f64>],
     free: &[usize],
-    cloud: &Cloud,
+    cloud: &SortedCloud,
     t: Isometry3<f64>,
 ) -> Isometry3<f64> {
     shrinking_icp(
@@ -953,7 +953,7 @@ fn segment_icp(
 fn trimmed_icp(
     reference: &[Point3<f64>],
     points: &[Point3<f64>],
-    cloud: &Cloud,
+    cloud: &SortedCloud,
     t: Isometry3<f64>,
 ) -> Isometry3<f64> {
     let cuts = [
@@ -974,15 +974,17 @@ fn trimmed_icp(
 fn shrinking_icp(
     reference: impl Iterator<Item = Point3<f64>> + Clone,
     point: impl Fn(usize) -> Point3<f64>,
-    cloud: &Cloud,
+    cloud: &SortedCloud,
     mut t: Isometry3<f64>,
     cuts: &[f64],
     least: usize,
 ) -> Isometry3<f64> {
     let mut src = Vec::new();
     let mut dst = Vec::new();
-    // The nearest point (index, squared distance) of each reference point under `found_for`.
-    let mut nearest: Vec<(usize, f64)> = Vec::new();
+    // The nearest point (index, squared distance) of each reference point under `found_for`, where it is within
+    // that step's cut-off; the cut-offs only shrink, so it is the nearest within each later one too, and a
+    // reference point with none has none within them.
+    let mut nearest: Vec<Option<(usize, f64)>> = Vec::new();
     let mut found_for: Option<Isometry3<f64>> = None;
     // Which reference points the last fit used (the fit that made `t`).
     let (mut used, mut used_before): (Vec<bool>, Vec<bool>) = (Vec::new(), Vec::new());
@@ -990,16 +992,20 @@ fn shrinking_icp(
         let fresh = found_for != Some(t);
         if fresh {
             nearest.clear();
-            nearest.extend(reference.clone().map(|q| cloud.nearest(&(t * q))));
+            nearest.extend(
+                reference
+                    .clone()
+                    .map(|q| cloud.nearest_within(&(t * q), cut)),
+            );
             found_for = Some(t);
         }
         src.clear();
         dst.clear();
         used.clear();
-        for (q, &(j, d2)) in reference.clone().zip(&nearest) {
-            let within = d2 < cut * cut;
-            used.push(within);
-            if within {
+        for (q, &near) in reference.clone().zip(&nearest) {
+            let within = near.filter(|&(_, d2)| d2 < cut * cut);
+            used.push(within.is_some());
+            if let Some((j, _)) = within {
                 src.push(q);
                 dst.push(point(j));
             }
@@ -1056,8 +1062,8 @@ pub fn median_point(points: &[Point3<f64>]) -> Option<Point3<f64>> {
     Some(Point3::from(c))
 }
 
-/// A set of points coordinate by coordinate, for nearest-point queries asked thousands of times over the same
-/// points (the boot's ICP, the articulation's segment fits). Over separate coordinate arrays with independent
+/// A set of points coordinate by coordinate, for nearest-distance queries asked thousands of times over the same
+/// points (the articulation's segment fits). Over separate coordinate arrays with independent
 /// running minima the compiler keeps several distances in flight in vector registers (`Point3` by `Point3` with
 /// `f64::min`, whose NaN rule blocks that, was the largest single cost of a boot). Each squared distance is
 /// computed as `(p - q).norm_squared()` does, `(dx² + dy²) + dz²`, and a minimum does not depend on the order it
@@ -1102,36 +1108,6 @@ impl Cloud {
         }
     }
 
-    /// Index of the nearest point to `q` (the first of equals) and its squared distance; `(0, ∞)` when there is
-    /// none nearer than infinity.
-    fn nearest(&self, q: &Point3<f64>) -> (usize, f64) {
-        let mut best = [f64::INFINITY; LANES];
-        let mut at = [0usize; LANES];
-        for (c, ((xs, ys), zs)) in self
-            .x
-            .chunks_exact(LANES)
-            .zip(self.y.chunks_exact(LANES))
-            .zip(self.z.chunks_exact(LANES))
-            .enumerate()
-        {
-            for l in 0..LANES {
-                let (dx, dy, dz) = (xs[l] - q.x, ys[l] - q.y, zs[l] - q.z);
-                let d = dx * dx + dy * dy + dz * dz;
-                if d < best[l] {
-                    best[l] = d;
-                    at[l] = c * LANES + l;
-                }
-            }
-        }
-        let mut out = (0, f64::INFINITY);
-        for l in 0..LANES {
-            if best[l] < out.1 || (best[l] == out.1 && at[l] < out.0) {
-                out = (at[l], best[l]);
-            }
-        }
-        out
-    }
-
     /// Squared distance from `q` to the nearest point (∞ for none), without the index.
     fn nearest_d2(&self, q: &Point3<f64>) -> f64 {
         let mut best = [f64::INFINITY; LANES];
@@ -1152,6 +1128,73 @@ impl Cloud {
         let a = if best[1] < best[0] { best[1] } else { best[0] };
         let b = if best[3] < best[2] { best[3] } else { best[2] };
         if b < a { b } else { a }
+    }
+}
+
+/// Points sorted along the axis they spread most on, for the ICP's nearest-point queries, which only ask for the
+/// nearest point within a cut-off: the points within it lie in the run of the sorted order whose coordinate on
+/// that axis is within the cut-off of the query's, found by bisection, and only that run (a fifth of the body
+/// for the global ICP's cut-offs, far less for a segment's) is scanned. A full scan per query, with a branch per
+/// point for the index, was the dearest part of a boot's ICP.
+struct SortedCloud {
+    axis: usize,
+    /// The points' coordinates on `axis`, ascending, and all three, and each point's index in the input, in that
+    /// order. Points with a NaN coordinate are left out: no distance to them is ever the least.
+    key: Vec<f64>,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    index: Vec<usize>,
+}
+
+impl SortedCloud {
+    fn new(points: impl IntoIterator<Item = Point3<f64>>) -> SortedCloud {
+        let points: Vec<(usize, Point3<f64>)> = points
+            .into_iter()
+            .enumerate()
+            .filter(|(_, p)| !(p.x.is_nan() || p.y.is_nan() || p.z.is_nan()))
+            .collect();
+        let extent = |c: usize| {
+            let (lo, hi) = points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, p)| {
+                    (lo.min(p[c]), hi.max(p[c]))
+                });
+            hi - lo
+        };
+        let spread = [extent(0), extent(1), extent(2)];
+        let axis = (0..3)
+            .max_by(|&a, &b| spread[a].total_cmp(&spread[b]))
+            .unwrap_or(0);
+        let mut order = points;
+        order.sort_by(|a, b| a.1[axis].total_cmp(&b.1[axis]).then(a.0.cmp(&b.0)));
+        SortedCloud {
+            axis,
+            key: order.iter().map(|(_, p)| p[axis]).collect(),
+            x: order.iter().map(|(_, p)| p.x).collect(),
+            y: order.iter().map(|(_, p)| p.y).collect(),
+            z: order.iter().map(|(_, p)| p.z).collect(),
+            index: order.iter().map(|(j, _)| *j).collect(),
+        }
+    }
+
+    /// The nearest point to `q` (its input index, the first of equals, and its squared distance) when it is
+    /// nearer than `cut`, else `None`: exactly what a full scan finds whenever that is nearer than `cut`. A point
+    /// left out has an offset on the axis, computed as the distance computes it, of at least `cut`, so its
+    /// squared distance (a sum of that offset's square and two more squares) is at least `cut`² too.
+    fn nearest_within(&self, q: &Point3<f64>, cut: f64) -> Option<(usize, f64)> {
+        let qa = q[self.axis];
+        let from = self.key.partition_point(|&a| a - qa <= -cut);
+        let to = self.key.partition_point(|&a| a - qa < cut);
+        let (mut best, mut at) = (f64::INFINITY, usize::MAX);
+        for k in from..to.max(from) {
+            let (dx, dy, dz) = (self.x[k] - q.x, self.y[k] - q.y, self.z[k] - q.z);
+            let d = dx * dx + dy * dy + dz * dz;
+            if d < best || (d == best && self.index[k] < at) {
+                (best, at) = (d, self.index[k]);
+            }
+        }
+        (best < cut * cut).then_some((at, best))
     }
 }
 
@@ -1349,6 +1392,7 @@ mod tests {
             let cap2 = cap * cap;
             let coarse = CoarseCloud::new(&points, cap);
             let cloud = Cloud::new(points.iter().copied());
+            let sorted = SortedCloud::new(points.iter().copied());
             let mut within = 0;
             for k in 0..200 {
                 // Half anywhere, half within a few centimetres of a point (where the cap does not decide).
@@ -1365,8 +1409,11 @@ mod tests {
                         (at, least) = (j, d);
                     }
                 }
-                assert_eq!(cloud.nearest(&q), (at, least));
                 assert_eq!(cloud.nearest_d2(&q), least);
+                for cut in [25.0, 60.0, 250.0, 1e4] {
+                    let within = (least < cut * cut).then_some((at, least));
+                    assert_eq!(sorted.nearest_within(&q, cut), within, "cut {cut}");
+                }
                 let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
                 let scan = points
                     .iter()
@@ -1384,6 +1431,22 @@ mod tests {
                 "case {case}: only {within} queries within the cap"
             );
         }
+    }
+
+    #[test]
+    fn the_nearest_of_two_equal_points_is_the_first_given() {
+        // The same point at inputs 1 and 3, and sorting must not change which is answered.
+        let a = Point3::new(10.0, 20.0, 30.0);
+        let points = [
+            Point3::new(500.0, 0.0, 0.0),
+            a,
+            Point3::new(-400.0, 5.0, 9.0),
+            a,
+        ];
+        let sorted = SortedCloud::new(points);
+        let q = Point3::new(12.0, 21.0, 29.0);
+        assert_eq!(sorted.nearest_within(&q, 50.0), Some((1, 6.0)));
+        assert_eq!(sorted.nearest_within(&q, 2.0), None);
     }
 
     #[test]
