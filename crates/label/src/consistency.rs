@@ -303,6 +303,27 @@ const TRUST_MM: f64 = 5.0;
 /// made again as needed; the scores are the same either way.
 const KEPT_TERMS: usize = 1 << 20;
 
+/// The distances from one fragment's point to every marker's holder in the frames of its quick score (see
+/// `quick_raw` in [`improve`]), row by row, for the fragment's stamp; a fragment id of `usize::MAX` for none yet.
+#[derive(Debug)]
+struct QuickRows {
+    fragment: usize,
+    frames: usize,
+    stamp: u32,
+    dist: Vec<f64>,
+}
+
+impl Default for QuickRows {
+    fn default() -> Self {
+        QuickRows {
+            fragment: usize::MAX,
+            frames: 0,
+            stamp: 0,
+            dist: Vec::new(),
+        }
+    }
+}
+
 /// Where one fragment's checks under its current name are kept (see `before_score` in [`improve`]): its terms
 /// and the fragments they are made against, as ranges of the shared arenas of one epoch, and their plain sum.
 #[derive(Debug, Clone, Copy, Default)]
@@ -522,27 +543,58 @@ pub fn improve(
     };
     // A quick score of fragment g as marker i at a few frames, against the current holders, and the best it
     // could be (every pair checked passing).
-    let quick_raw =
-        |holder: &[Held], g: usize, i: usize, frames: usize, sharp: bool| -> (f64, f64) {
-            let list = &samples[g];
-            let step = (list.len() / frames).max(1);
-            let (mut s, mut top) = (0.0, 0.0);
-            for &(f, k) in list.iter().skip(list.len() % step / 2).step_by(step) {
+    //
+    // The scores are asked for many names of one fragment in a row (every name at each visit, every name of a
+    // holder in a chain), and each name's pairs measure g's point against the same holders: the distances from g's
+    // point to every marker's holder in its few frames are taken once (`rows`, -1 where no other fragment holds
+    // the marker; a norm is never negative) and read by each name. They are the same `(p - q).norm()` as before,
+    // added in the same order, so every score is the same to the bit. Like a quick score, the rows read `holder`
+    // only in g's sample frames, so they stay exact while g's stamp does.
+    let rows = std::cell::RefCell::new(QuickRows::default());
+    let quick_raw = |holder: &[Held],
+                     stamp: &[u32],
+                     g: usize,
+                     i: usize,
+                     frames: usize,
+                     sharp: bool|
+     -> (f64, f64) {
+        let list = &samples[g];
+        let step = (list.len() / frames).max(1);
+        let picked = || list.iter().skip(list.len() % step / 2).step_by(step);
+        let mut rows = rows.borrow_mut();
+        if (rows.fragment, rows.frames, rows.stamp) != (g, frames, stamp[g]) {
+            rows.fragment = g;
+            rows.frames = frames;
+            rows.stamp = stamp[g];
+            rows.dist.clear();
+            for &(f, k) in picked() {
                 let p = obs.points[k];
-                for pair in &near[i] {
-                    let h = holder[f * n + pair.other];
-                    if h.is_none() || h.frag() == g {
-                        continue;
-                    }
-                    s += pair_score_with(pair, (p - obs.points[h.obs()]).norm(), sharp);
-                    top += pair.weight;
-                }
-                let (cs, ct) = chiral(holder, f, &p, i);
-                s += cs;
-                top += ct;
+                rows.dist
+                    .extend(holder[f * n..(f + 1) * n].iter().map(|&h| {
+                        if h.is_none() || h.frag() == g {
+                            -1.0
+                        } else {
+                            (p - obs.points[h.obs()]).norm()
+                        }
+                    }));
             }
-            (s, top)
-        };
+        }
+        let (mut s, mut top) = (0.0, 0.0);
+        for (&(f, k), dist) in picked().zip(rows.dist.chunks_exact(n)) {
+            for pair in &near[i] {
+                let d = dist[pair.other];
+                if d < 0.0 {
+                    continue;
+                }
+                s += pair_score_with(pair, d, sharp);
+                top += pair.weight;
+            }
+            let (cs, ct) = chiral(holder, f, &obs.points[k], i);
+            s += cs;
+            top += ct;
+        }
+        (s, top)
+    };
     // The quick scores asked for again and again (each fragment's for every name at each visit, a holder's for
     // every name in each chain), kept until a move changes a holder in the fragment's span: a quick score reads
     // `holder` only in frames of g's samples, inside g's span, and a move writes it only inside the spans of the
@@ -566,17 +618,17 @@ pub fn improve(
             (1, true) => 0,
             (4, true) => 1,
             (4, false) => 2,
-            _ => return quick_raw(holder, g, i, frames, sharp),
+            _ => return quick_raw(holder, stamp, g, i, frames, sharp),
         };
         if !cached {
-            return quick_raw(holder, g, i, frames, sharp);
+            return quick_raw(holder, stamp, g, i, frames, sharp);
         }
         let entry = &quick_cache[(variant * nf + g) * n + i];
         let (st, s, top) = entry.get();
         if st == stamp[g] {
             return (s, top);
         }
-        let (s, top) = quick_raw(holder, g, i, frames, sharp);
+        let (s, top) = quick_raw(holder, stamp, g, i, frames, sharp);
         entry.set((stamp[g], s, top));
         (s, top)
     };
