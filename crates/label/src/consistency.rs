@@ -310,6 +310,8 @@ struct QuickRows {
     fragment: usize,
     frames: usize,
     stamp: u32,
+    /// Frames picked: `dist` holds one row of one entry per marker for each.
+    picked: usize,
     dist: Vec<f64>,
 }
 
@@ -319,6 +321,7 @@ impl Default for QuickRows {
             fragment: usize::MAX,
             frames: 0,
             stamp: 0,
+            picked: 0,
             dist: Vec::new(),
         }
     }
@@ -550,24 +553,42 @@ pub fn improve(
     // the marker; a norm is never negative) and read by each name. They are the same `(p - q).norm()` as before,
     // added in the same order, so every score is the same to the bit. Like a quick score, the rows read `holder`
     // only in g's sample frames, so they stay exact while g's stamp does.
-    let rows = std::cell::RefCell::new(QuickRows::default());
+    let rows = [(); 2].map(|_| std::cell::RefCell::new(QuickRows::default()));
+    // The frames of g's samples a quick score on `frames` of them reads: every step-th from the middle of the
+    // remainder. Those of the four-frame scores are worked out once per fragment: integer divisions per score
+    // were a tenth of its time.
+    let pick = |len: usize, frames: usize| {
+        let step = (len / frames).max(1);
+        (len % step / 2, step)
+    };
+    let four: Vec<(usize, usize)> = samples.iter().map(|l| pick(l.len(), 4)).collect();
+    let quick_step = |g: usize, frames: usize| match frames {
+        1 => (0, samples[g].len().max(1)),
+        4 => four[g],
+        _ => pick(samples[g].len(), frames),
+    };
+    // The score from the picked frame `from.0` on, added to the sums `from.1` and `from.2` of the frames before it.
     let quick_raw = |holder: &[Held],
                      stamp: &[u32],
                      g: usize,
                      i: usize,
                      frames: usize,
-                     sharp: bool|
+                     sharp: bool,
+                     from: (usize, f64, f64)|
      -> (f64, f64) {
+        let (skip, step) = quick_step(g, frames);
         let list = &samples[g];
-        let step = (list.len() / frames).max(1);
-        let picked = || list.iter().skip(list.len() % step / 2).step_by(step);
-        let mut rows = rows.borrow_mut();
+        let picked = (skip..list.len()).step_by(step);
+        // The one-frame and the four-frame scores' rows kept apart: a visit asks for both in turn.
+        let mut rows = rows[usize::from(frames == 1)].borrow_mut();
         if (rows.fragment, rows.frames, rows.stamp) != (g, frames, stamp[g]) {
             rows.fragment = g;
             rows.frames = frames;
             rows.stamp = stamp[g];
             rows.dist.clear();
-            for &(f, k) in picked() {
+            rows.picked = picked.len();
+            for x in picked {
+                let (f, k) = list[x];
                 let p = obs.points[k];
                 rows.dist
                     .extend(holder[f * n..(f + 1) * n].iter().map(|&h| {
@@ -579,8 +600,10 @@ pub fn improve(
                     }));
             }
         }
-        let (mut s, mut top) = (0.0, 0.0);
-        for (&(f, k), dist) in picked().zip(rows.dist.chunks_exact(n)) {
+        let (done, mut s, mut top) = from;
+        for x in done..rows.picked {
+            let dist = &rows.dist[x * n..(x + 1) * n];
+            let (f, k) = list[skip + x * step];
             for pair in &near[i] {
                 let d = dist[pair.other];
                 if d < 0.0 {
@@ -618,17 +641,28 @@ pub fn improve(
             (1, true) => 0,
             (4, true) => 1,
             (4, false) => 2,
-            _ => return quick_raw(holder, stamp, g, i, frames, sharp),
+            _ => return quick_raw(holder, stamp, g, i, frames, sharp, (0, 0.0, 0.0)),
         };
         if !cached {
-            return quick_raw(holder, stamp, g, i, frames, sharp);
+            return quick_raw(holder, stamp, g, i, frames, sharp, (0, 0.0, 0.0));
         }
         let entry = &quick_cache[(variant * nf + g) * n + i];
         let (st, s, top) = entry.get();
         if st == stamp[g] {
             return (s, top);
         }
-        let (s, top) = quick_raw(holder, stamp, g, i, frames, sharp);
+        // The one-frame score reads the first sample, and so does the four-frame one when the remainder leaves it
+        // first: then the four-frame sums start where the one-frame ones stop (the same terms added in the same
+        // order from the same zeros, so the same bits), and a fragment's best names, scored on one frame and then
+        // on four, have their first frame scored once.
+        let mut from = (0, 0.0, 0.0);
+        if variant == 1 && !samples[g].is_empty() && quick_step(g, 4).0 == 0 {
+            let (st, s, top) = quick_cache[g * n + i].get();
+            if st == stamp[g] {
+                from = (1, s, top);
+            }
+        }
+        let (s, top) = quick_raw(holder, stamp, g, i, frames, sharp, from);
         entry.set((stamp[g], s, top));
         (s, top)
     };
