@@ -339,6 +339,18 @@ struct Kept {
     alone: f64,
 }
 
+/// Keeps the `keep` highest scores of `list`, highest first, ties in name order: what a stable sort by score,
+/// highest first, then cutting to `keep` makes of a list in name order, since (score, name) orders the entries
+/// wholly. Picking the few first is cheaper than sorting the whole list, once per fragment visited.
+fn best_first(list: &mut Vec<(f64, usize)>, keep: usize) {
+    let by_score = |x: &(f64, usize), y: &(f64, usize)| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1));
+    if list.len() > keep {
+        list.select_nth_unstable_by(keep, by_score);
+        list.truncate(keep);
+    }
+    list.sort_unstable_by(by_score);
+}
+
 /// Improves the fragment names in place (see the module docs). Returns how many moves were made.
 pub fn improve(
     model: &BodyModel,
@@ -805,6 +817,8 @@ pub fn improve(
     // Scratch of `consider`, kept across calls: the moved fragments, their names before, and their flags.
     let (mut set, mut old): (Vec<usize>, Move) = (Vec::new(), Vec::new());
     let mut member = vec![false; nf];
+    // The fragments found so far in the stretch of a mirror move (a lookup per frame and name instead of a scan).
+    let mut in_stretch = vec![false; nf];
     for _ in 0..opts.sweeps {
         let mut moved = 0;
         changed.clear();
@@ -829,8 +843,7 @@ pub fn improve(
                     quick_scores.push((quick_at(&holder, &quick_stamp, g, i, 1, true).0, i));
                 }
             }
-            quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
-            quick_scores.truncate(2 * opts.candidates);
+            best_first(&mut quick_scores, 2 * opts.candidates);
             for q in quick_scores.iter_mut() {
                 q.0 = quick(&holder, &quick_stamp, g, q.1).0;
             }
@@ -843,21 +856,28 @@ pub fn improve(
                     member[c] = true;
                 }
                 let before = before_score(holder, names, &set, &member, &quick_stamp);
-                old.clear();
-                old.extend(set.iter().map(|&c| (c, names[c])));
-                for &(c, _) in &change {
-                    set_name(holder, names, c, None);
-                }
-                for &(c, to) in &change {
-                    set_name(holder, names, c, to);
-                }
-                let after = local(holder, names, &set, &member);
-                for &(c, _) in old.iter() {
-                    set_name(holder, names, c, None);
-                }
-                for &(c, to) in old.iter() {
-                    set_name(holder, names, c, to);
-                }
+                // A move that only takes names away (g's own un-naming) leaves its fragments nothing to score:
+                // `local` would add no term to its 0.0, so it is not made and undone over their whole lives.
+                let after = if change.iter().all(|c| c.1.is_none()) {
+                    0.0
+                } else {
+                    old.clear();
+                    old.extend(set.iter().map(|&c| (c, names[c])));
+                    for &(c, _) in &change {
+                        set_name(holder, names, c, None);
+                    }
+                    for &(c, to) in &change {
+                        set_name(holder, names, c, to);
+                    }
+                    let after = local(holder, names, &set, &member);
+                    for &(c, _) in old.iter() {
+                        set_name(holder, names, c, None);
+                    }
+                    for &(c, to) in old.iter() {
+                        set_name(holder, names, c, to);
+                    }
+                    after
+                };
                 for &c in set.iter() {
                     member[c] = false;
                 }
@@ -877,16 +897,20 @@ pub fn improve(
             {
                 let (mut lo, mut hi) = span[g];
                 let mut set: Vec<usize> = vec![g];
+                in_stretch[g] = true;
                 // Frames already searched for holders; the stretch grows to cover every holder found.
                 let mut scanned: Option<(usize, usize)> = None;
                 while scanned != Some((lo, hi)) {
-                    for f in lo..=hi {
-                        if scanned.is_some_and(|(a, b)| (a..=b).contains(&f)) {
-                            continue;
-                        }
+                    // The frames not searched yet, in order: those before the searched ones, then those after.
+                    let (first, then) = match scanned {
+                        None => (lo..hi + 1, 0..0),
+                        Some((a, b)) => (lo..a, b + 1..hi + 1),
+                    };
+                    for f in first.chain(then) {
                         for &(k, _) in perm {
                             let h = holder[f * n + k];
-                            if !h.is_none() && !set.contains(&h.frag()) {
+                            if !h.is_none() && !in_stretch[h.frag()] {
+                                in_stretch[h.frag()] = true;
                                 set.push(h.frag());
                             }
                         }
@@ -896,6 +920,9 @@ pub fn improve(
                         lo = lo.min(span[c].0);
                         hi = hi.max(span[c].1);
                     }
+                }
+                for &c in &set {
+                    in_stretch[c] = false;
                 }
                 let change: Move = set
                     .iter()
@@ -939,8 +966,8 @@ pub fn improve(
                         .map(|c| (quick(&holder, &quick_stamp, longest, c).0, c))
                         .filter(|x| x.0 > 0.0)
                         .collect();
-                    own.sort_by(|x, y| y.0.total_cmp(&x.0));
-                    for &(_, c) in own.iter().take(2) {
+                    best_first(&mut own, 2);
+                    for &(_, c) in &own {
                         let mut change: Move = vec![(g, Some(b as u32))];
                         change.extend(holders.iter().map(|&h| (h, Some(c as u32))));
                         let mut displaced: Vec<usize> = Vec::new();
@@ -990,8 +1017,8 @@ pub fn improve(
                         .map(|c| (quick(&holder, &quick_stamp, h, c).0, c))
                         .filter(|x| x.0 > 0.0)
                         .collect();
-                    own.sort_by(|x, y| y.0.total_cmp(&x.0));
-                    next.extend(own.iter().take(2).map(|x| x.1));
+                    best_first(&mut own, 2);
+                    next.extend(own.iter().map(|x| x.1));
                     for c in next {
                         let mut change: Move = vec![(g, Some(b as u32)), (h, Some(c as u32))];
                         for &(f, _) in &frag_obs[h] {
