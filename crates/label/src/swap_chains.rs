@@ -12,6 +12,8 @@
 
 use crate::boot::BodyModel;
 use crate::tracking::Observations;
+use std::collections::HashMap;
+use std::collections::hash_map::Entry;
 
 /// Options of [`swap_chains`].
 #[derive(Debug, Clone, PartialEq)]
@@ -50,6 +52,37 @@ struct Check {
     lo: f64,
     hi: f64,
     slack: f64,
+}
+
+/// One fragment's checks as one marker (see `checked` in [`swap_chains`]), against the holders as they were at
+/// the fragment's `stamp`: the errors of those that failed, in the order they were made, with the marker each is
+/// against, and how many were made, against each marker and in all.
+struct Checked {
+    stamp: u32,
+    failed: Vec<(usize, f64)>,
+    made: usize,
+    made_with: Vec<(usize, usize)>,
+}
+
+impl Checked {
+    /// The error and the checks made against the holders of every marker but `skip` (the other name of the
+    /// pair: their distance is the same either way round). The errors are added in the order they were made,
+    /// as they were when each score made its own checks; a passing check added nothing there either, so the
+    /// sum is the same to the bit.
+    fn score(&self, skip: usize) -> (f64, usize) {
+        let mut s = 0.0;
+        for &(other, e) in &self.failed {
+            if other != skip {
+                s += e;
+            }
+        }
+        let skipped = self
+            .made_with
+            .iter()
+            .find(|x| x.0 == skip)
+            .map_or(0, |x| x.1);
+        (s, self.made - skipped)
+    }
 }
 
 /// The pairs checked for each marker: its neighbours' bounds (`near`, from [`BodyModel::neighbour_pairs`]: the
@@ -122,45 +155,83 @@ pub fn swap_chains(
             }
         }
     }
-    // The error of fragment g as marker i against the holders of every marker but `skip` (the other name of
-    // the pair: their distance is the same either way round): nothing for a check inside the bounds,
-    // 1 + excess/slack (at most 4) outside. Only errors count: two markers a few centimetres apart both pass
-    // most checks under either name, and the number passing moves with the ghosts nearby. Returns (error, checks
-    // made).
-    let score = |holder: &[usize], g: usize, i: usize, skip: usize| -> (f64, usize) {
-        let (mut s, mut made) = (0.0, 0);
+    // Whether fragment g as marker i fails a check against the holder of any marker: whether its error with no
+    // marker skipped ([`Checked::score`]) is above 0.0 (every error added is at least 1, and nothing else is
+    // added), stopping at the first failure.
+    let fails = |holder: &[usize], g: usize, i: usize| -> bool {
+        samples[g].iter().any(|&(f, k)| {
+            let p = obs.points[k];
+            checks[i].iter().any(|c| {
+                let h = holder[f * n + c.other];
+                h != NONE && {
+                    let d = (p - obs.points[h]).norm();
+                    (c.lo - d).max(d - c.hi) > 0.0
+                }
+            })
+        })
+    };
+    // The checks of fragment g as marker i against the holders of its neighbours: nothing for a check inside
+    // the bounds, an error of 1 + excess/slack (at most 4) outside. Only errors count: two markers a few
+    // centimetres apart both pass most checks under either name, and the number passing moves with the ghosts
+    // nearby. They are taken once and kept with the fragment's stamp (`kept`): a fragment is in the chains of
+    // every pair its name is in, each skipping another marker, and is scored under its name and its partner's
+    // in each. A swap writes `holder` only in its fragments' frames and bumps the stamp of every fragment sharing
+    // frames with one of them; the checks read it only in g's frames, so an entry whose stamp is its fragment's
+    // still holds.
+    let checked = |holder: &[usize], g: usize, i: usize, stamp: u32| -> Checked {
+        let mut out = Checked {
+            stamp,
+            failed: Vec::new(),
+            made: 0,
+            made_with: checks[i].iter().map(|c| (c.other, 0)).collect(),
+        };
         for &(f, k) in &samples[g] {
             let p = obs.points[k];
-            for c in &checks[i] {
-                if c.other == skip {
-                    continue;
-                }
+            for (c, with) in checks[i].iter().zip(out.made_with.iter_mut()) {
                 let h = holder[f * n + c.other];
                 if h == NONE {
                     continue;
                 }
                 let d = (p - obs.points[h]).norm();
                 let excess = (c.lo - d).max(d - c.hi);
-                made += 1;
+                out.made += 1;
+                with.1 += 1;
                 if excess > 0.0 {
-                    s += (1.0 + excess / c.slack).min(4.0);
+                    out.failed
+                        .push((c.other, (1.0 + excess / c.slack).min(4.0)));
                 }
             }
         }
-        (s, made)
+        out
     };
+    let mut kept: HashMap<(usize, usize), Checked> = HashMap::new();
+    let mut stamp: Vec<u32> = vec![0; nf];
     let mut swapped = 0;
     let mut in_chain = vec![false; nf];
-    for _ in 0..opts.rounds.max(1) {
+    // Whether each fragment fails a check under its own name, as the round starts. A chain whose fragments all
+    // fail none cannot gain (its error without the pair's own distance is none too), and most chains of a
+    // labelling that is nearly right are such: they are passed over without being scored both ways. A swap in
+    // the round can give a fragment an error after this was taken; the next round, which a swap brings, sees it.
+    let mut own: Vec<bool> = (0..nf)
+        .map(|g| names[g].is_some_and(|i| fails(&holder, g, i as usize)))
+        .collect();
+    // The fragments swapped in the round: the next round takes again only the `own` of fragments sharing frames
+    // with one of them. A swap writes `holder` only in its fragments' frames, and `fails` reads it only in the
+    // frames of g's life and g's name, so the others' are what they would be taken again.
+    let mut moved: Vec<usize> = Vec::new();
+    for round in 0..opts.rounds.max(1) {
         let before = swapped;
-        // Each fragment's error under its own name against every holder, as the round starts. A chain whose
-        // fragments all have none cannot gain (its error without the pair's own distance is none too), and most
-        // chains of a labelling that is nearly right are such: they are passed over without being scored both
-        // ways. A swap in the round can give a fragment an error after this was taken; the next round, which a
-        // swap brings, sees it.
-        let own: Vec<f64> = (0..nf)
-            .map(|g| names[g].map_or(0.0, |i| score(&holder, g, i as usize, NONE).0))
-            .collect();
+        if round > 0 {
+            for (g, o) in own.iter_mut().enumerate() {
+                if moved
+                    .iter()
+                    .any(|&m| span[m].0 <= span[g].1 && span[g].0 <= span[m].1)
+                {
+                    *o = names[g].is_some_and(|i| fails(&holder, g, i as usize));
+                }
+            }
+            moved.clear();
+        }
         for a in 0..n {
             for &b in &partners[a] {
                 if b <= a && partners[b].contains(&a) {
@@ -192,7 +263,7 @@ pub fn swap_chains(
                     if !has(a) || !has(b) {
                         continue;
                     }
-                    if chain.iter().all(|&g| own[g] == 0.0) {
+                    if chain.iter().all(|&g| !own[g]) {
                         continue;
                     }
                     // Each fragment of the chain with its name now and its name swapped.
@@ -209,13 +280,19 @@ pub fn swap_chains(
                     // Errors per check made, under the names as they are and swapped. Both must rest on enough
                     // checks: where few markers are in view (a subject at the edge of the volume) the names around
                     // are the least sure, and a name whose neighbours are all out of view fails no check at all.
-                    let errors = |swapped: bool| {
+                    let mut errors = |swapped: bool| {
                         roles.iter().fold((0.0, 0usize), |(e, m), &(g, i, j)| {
-                            let (s, k) = if swapped {
-                                score(&holder, g, j, i)
-                            } else {
-                                score(&holder, g, i, j)
+                            let (i, j) = if swapped { (j, i) } else { (i, j) };
+                            let kept = match kept.entry((g, i)) {
+                                Entry::Occupied(o) if o.get().stamp == stamp[g] => o.into_mut(),
+                                Entry::Occupied(o) => {
+                                    let x = o.into_mut();
+                                    *x = checked(&holder, g, i, stamp[g]);
+                                    x
+                                }
+                                Entry::Vacant(v) => v.insert(checked(&holder, g, i, stamp[g])),
                             };
+                            let (s, k) = kept.score(j);
                             (e + s, m + k)
                         })
                     };
@@ -231,7 +308,16 @@ pub fn swap_chains(
                     if rate_then > 0.5 * rate_now || rate_now - rate_then <= opts.margin {
                         continue;
                     }
+                    for (x, st) in stamp.iter_mut().enumerate() {
+                        if roles
+                            .iter()
+                            .any(|&(g, _, _)| span[g].0 <= span[x].1 && span[x].0 <= span[g].1)
+                        {
+                            *st += 1;
+                        }
+                    }
                     for &(g, i, j) in &roles {
+                        moved.push(g);
                         names[g] = Some(j as u32);
                         for &(f, k) in &frag_obs[g] {
                             holder[f * n + j] = k;
