@@ -593,7 +593,30 @@ pub fn improve(
         let picked = (skip..list.len()).step_by(step);
         // The one-frame and the four-frame scores' rows kept apart: a visit asks for both in turn.
         let mut rows = rows[usize::from(frames == 1)].borrow_mut();
-        if (rows.fragment, rows.frames, rows.stamp) != (g, frames, stamp[g]) {
+        let (done, mut s, mut top) = from;
+        let fresh = (rows.fragment, rows.frames, rows.stamp) != (g, frames, stamp[g]);
+        if fresh && !sharp {
+            // The score on the bounds is asked for one name per visit, g's own, and decides whether the visit
+            // goes on: its few distances are taken as they are needed (the same norms), and the rows are made
+            // only for the names scored after it, when there are any.
+            for x in picked.skip(done) {
+                let (f, k) = list[x];
+                let p = obs.points[k];
+                for pair in &near[i] {
+                    let h = holder[f * n + pair.other];
+                    if h.is_none() || h.frag() == g {
+                        continue;
+                    }
+                    s += pair_score_with(pair, (p - obs.points[h.obs()]).norm(), sharp);
+                    top += pair.weight;
+                }
+                let (cs, ct) = chiral(holder, f, &p, i);
+                s += cs;
+                top += ct;
+            }
+            return (s, top);
+        }
+        if fresh {
             rows.fragment = g;
             rows.frames = frames;
             rows.stamp = stamp[g];
@@ -612,7 +635,6 @@ pub fn improve(
                     }));
             }
         }
-        let (done, mut s, mut top) = from;
         for x in done..rows.picked {
             let dist = &rows.dist[x * n..(x + 1) * n];
             let (f, k) = list[skip + x * step];
