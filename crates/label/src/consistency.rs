@@ -327,6 +327,13 @@ impl Default for QuickRows {
     }
 }
 
+/// Most moves whose scores after are kept (see `after_kept` in [`improve`]), after which they are all dropped and
+/// made again as needed; the scores are the same either way.
+const KEPT_MOVES: usize = 1 << 16;
+/// Fewest fragments of a move whose scores after are kept: smaller moves seldom come again with the same
+/// fragments unchanged, and keeping them cost more than it saved (8 against 2 and 4, on the soma benches).
+const KEPT_MOVE_SIZE: usize = 8;
+
 /// Where one fragment's checks under its current name are kept (see `before_score` in [`improve`]): its terms
 /// and the fragments they are made against, as ranges of the shared arenas of one epoch, and their plain sum.
 #[derive(Debug, Clone, Copy, Default)]
@@ -527,14 +534,13 @@ pub fn improve(
         }
     };
     let pair_score = |p: &Pair, d: f64| pair_score_with(p, d, true);
-    // Score of fragments `set` under the current `holder`/`names`; pairs inside the set count half from each side.
-    // `member` flags the fragments of `set` (a lookup per pair instead of a scan of the set).
-    let local = |holder: &[Held], names: &[Option<u32>], set: &[usize], member: &[bool]| -> f64 {
-        let mut total = 0.0;
-        for &c in set {
-            let Some(i) = names[c].map(|x| x as usize) else {
-                continue;
-            };
+    // The score of a move's fragments (`local`) under the current `holder`/`names` is the sum, in the move's order,
+    // of each named one's part times its sample weight; pairs inside the move count half from each side. This is
+    // one fragment's part, `None` for a fragment with no name; `member` flags the move's fragments (a lookup per
+    // pair instead of a scan of the move).
+    let local_one =
+        |holder: &[Held], names: &[Option<u32>], c: usize, member: &[bool]| -> Option<f64> {
+            let i = names[c]? as usize;
             let mut s = 0.0;
             for &(f, k) in &samples[c] {
                 let p = obs.points[k];
@@ -552,10 +558,8 @@ pub fn improve(
                 }
                 s += chiral(holder, f, &p, i).0;
             }
-            total += s * sample_weight[c];
-        }
-        total
-    };
+            Some(s)
+        };
     // A quick score of fragment g as marker i at a few frames, against the current holders, and the best it
     // could be (every pair checked passing).
     //
@@ -748,7 +752,7 @@ pub fn improve(
                     e.alone
                 }
             } else {
-                // `local`'s loop, keeping its terms on the way.
+                // `local_one`'s loop, keeping its terms on the way.
                 if kept_terms.len() >= KEPT_TERMS {
                     kept_terms.clear();
                     kept_against.clear();
@@ -839,6 +843,17 @@ pub fn improve(
     // Scratch of `consider`, kept across calls: the moved fragments, their names before, and their flags.
     let (mut set, mut old): (Vec<usize>, Move) = (Vec::new(), Vec::new());
     let mut member = vec![false; nf];
+    // Each fragment's part of `local` after a move (and its stamp then), by the move's fragments and names in id
+    // order: the same move is scored at the visit of each fragment in it (a mirror move of a whole segment, over
+    // the fragments of most of the trial, once for each of them). A fragment's part reads its name, the move's
+    // membership and `holder` in its own frames only; there the state after the move is the state before it
+    // (the same while the fragment's stamp is, as for its quick scores) with the move's renames written in, so
+    // with the same move and the same stamp it is the same number, and summed again in the move's order `local`
+    // is the same to the bit.
+    let mut after_kept: std::collections::HashMap<Move, Vec<(u32, Option<f64>)>> =
+        std::collections::HashMap::new();
+    let mut parts: Vec<(u32, Option<f64>)> = Vec::new();
+    let mut sorted: Move = Vec::new();
     // The fragments found so far in the stretch of a mirror move (a lookup per frame and name instead of a scan).
     let mut in_stretch = vec![false; nf];
     for _ in 0..opts.sweeps {
@@ -883,22 +898,71 @@ pub fn improve(
                 let after = if change.iter().all(|c| c.1.is_none()) {
                     0.0
                 } else {
-                    old.clear();
-                    old.extend(set.iter().map(|&c| (c, names[c])));
-                    for &(c, _) in &change {
-                        set_name(holder, names, c, None);
+                    // `local` after the move, each fragment's part kept from the last time this same move was
+                    // scored when the fragment's stamp is still the same, summed again in the move's order.
+                    // The parts are kept by the move's fragments in id order: a fragment's part does not depend
+                    // on the order the move lists them in (each visit lists a mirror move's from its own
+                    // fragment outwards), only their sum does, which is taken in the move's order.
+                    let keep = change.len() >= KEPT_MOVE_SIZE;
+                    sorted.clear();
+                    if keep {
+                        sorted.extend_from_slice(&change);
+                        sorted.sort_unstable();
+                    } else {
+                        sorted.extend(change.iter().map(|&(c, _)| (c, None)));
                     }
-                    for &(c, to) in &change {
-                        set_name(holder, names, c, to);
+                    let at = |c: usize| {
+                        if keep {
+                            sorted.binary_search_by_key(&c, |x| x.0).unwrap_or(0)
+                        } else {
+                            set.iter().position(|&x| x == c).unwrap_or(0)
+                        }
+                    };
+                    let known = if keep { after_kept.get(&sorted) } else { None };
+                    let still = |x: usize| {
+                        known.is_some_and(|parts| parts[x].0 == quick_stamp[sorted[x].0])
+                    };
+                    parts.clear();
+                    if let Some(kept) = known
+                        && (0..sorted.len()).all(still)
+                    {
+                        parts.extend_from_slice(kept);
+                    } else {
+                        old.clear();
+                        old.extend(set.iter().map(|&c| (c, names[c])));
+                        for &(c, _) in &change {
+                            set_name(holder, names, c, None);
+                        }
+                        for &(c, to) in &change {
+                            set_name(holder, names, c, to);
+                        }
+                        for (x, &(c, _)) in sorted.iter().enumerate() {
+                            let part = match known {
+                                Some(kept) if still(x) => kept[x].1,
+                                _ => local_one(holder, names, c, &member),
+                            };
+                            parts.push((quick_stamp[c], part));
+                        }
+                        for &(c, _) in old.iter() {
+                            set_name(holder, names, c, None);
+                        }
+                        for &(c, to) in old.iter() {
+                            set_name(holder, names, c, to);
+                        }
+                        if keep {
+                            if after_kept.len() >= KEPT_MOVES {
+                                after_kept.clear();
+                            }
+                            after_kept.insert(sorted.clone(), parts.clone());
+                        }
                     }
-                    let after = local(holder, names, &set, &member);
-                    for &(c, _) in old.iter() {
-                        set_name(holder, names, c, None);
+                    let mut total = 0.0;
+                    for &c in set.iter() {
+                        if let Some(s) = parts[at(c)].1 {
+                            total += s * sample_weight[c];
+                        }
                     }
-                    for &(c, to) in old.iter() {
-                        set_name(holder, names, c, to);
-                    }
-                    after
+                    total
                 };
                 for &c in set.iter() {
                     member[c] = false;
