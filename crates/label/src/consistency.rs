@@ -583,6 +583,50 @@ pub fn improve(
         4 => four[g],
         _ => pick(samples[g].len(), frames),
     };
+    // The rows of fragment g's picked frames under the current holders, for its stamp `stamp`.
+    let fill_rows = |holder: &[Held], g: usize, frames: usize, stamp: u32, rows: &mut QuickRows| {
+        let (skip, step) = quick_step(g, frames);
+        let list = &samples[g];
+        let picked = (skip..list.len()).step_by(step);
+        rows.fragment = g;
+        rows.frames = frames;
+        rows.stamp = stamp;
+        rows.dist.clear();
+        rows.picked = picked.len();
+        for x in picked {
+            let (f, k) = list[x];
+            let p = obs.points[k];
+            rows.dist
+                .extend(holder[f * n..(f + 1) * n].iter().map(|&h| {
+                    if h.is_none() || h.frag() == g {
+                        -1.0
+                    } else {
+                        (p - obs.points[h.obs()]).norm()
+                    }
+                }));
+        }
+    };
+    // The sums `(s, top)` with marker i's checks at frame f (observation k, distances `dist` to each marker's
+    // holder) added on, one by one.
+    let add_frame = |holder: &[Held],
+                     dist: &[f64],
+                     f: usize,
+                     k: usize,
+                     i: usize,
+                     sharp: bool,
+                     (mut s, mut top): (f64, f64)|
+     -> (f64, f64) {
+        for pair in &near[i] {
+            let d = dist[pair.other];
+            if d < 0.0 {
+                continue;
+            }
+            s += pair_score_with(pair, d, sharp);
+            top += pair.weight;
+        }
+        let (cs, ct) = chiral(holder, f, &obs.points[k], i);
+        (s + cs, top + ct)
+    };
     // The score from the picked frame `from.0` on, added to the sums `from.1` and `from.2` of the frames before it.
     let quick_raw = |holder: &[Held],
                      stamp: &[u32],
@@ -621,38 +665,19 @@ pub fn improve(
             return (s, top);
         }
         if fresh {
-            rows.fragment = g;
-            rows.frames = frames;
-            rows.stamp = stamp[g];
-            rows.dist.clear();
-            rows.picked = picked.len();
-            for x in picked {
-                let (f, k) = list[x];
-                let p = obs.points[k];
-                rows.dist
-                    .extend(holder[f * n..(f + 1) * n].iter().map(|&h| {
-                        if h.is_none() || h.frag() == g {
-                            -1.0
-                        } else {
-                            (p - obs.points[h.obs()]).norm()
-                        }
-                    }));
-            }
+            fill_rows(holder, g, frames, stamp[g], &mut rows);
         }
         for x in done..rows.picked {
-            let dist = &rows.dist[x * n..(x + 1) * n];
             let (f, k) = list[skip + x * step];
-            for pair in &near[i] {
-                let d = dist[pair.other];
-                if d < 0.0 {
-                    continue;
-                }
-                s += pair_score_with(pair, d, sharp);
-                top += pair.weight;
-            }
-            let (cs, ct) = chiral(holder, f, &obs.points[k], i);
-            s += cs;
-            top += ct;
+            (s, top) = add_frame(
+                holder,
+                &rows.dist[x * n..(x + 1) * n],
+                f,
+                k,
+                i,
+                sharp,
+                (s, top),
+            );
         }
         (s, top)
     };
@@ -706,6 +731,38 @@ pub fn improve(
     };
     let quick =
         |holder: &[Held], stamp: &[u32], g: usize, i: usize| quick_at(holder, stamp, g, i, 4, true);
+    // The one-frame quick scores of g as every name but `skip`, in name order, into `out`: `quick_at(.., 1, true)`
+    // for each, in one loop over the one frame's row rather than a call and a look at the rows per name (the
+    // same terms from the same zeros, so the same scores).
+    let quick_one_frame = |holder: &[Held],
+                           stamp: &[u32],
+                           g: usize,
+                           skip: Option<u32>,
+                           out: &mut Vec<(f64, usize)>| {
+        let mut rows = rows[1].borrow_mut();
+        for i in (0..n).filter(|&i| Some(i as u32) != skip) {
+            let entry = quick_cache.get(g * n + i);
+            if let Some((st, s, _)) = entry.map(std::cell::Cell::get)
+                && st == stamp[g]
+            {
+                out.push((s, i));
+                continue;
+            }
+            let (s, top) = match samples[g].first() {
+                None => (0.0, 0.0),
+                Some(&(f, k)) => {
+                    if (rows.fragment, rows.frames, rows.stamp) != (g, 1, stamp[g]) {
+                        fill_rows(holder, g, 1, stamp[g], &mut rows);
+                    }
+                    add_frame(holder, &rows.dist[..n], f, k, i, true, (0.0, 0.0))
+                }
+            };
+            if let Some(e) = entry {
+                e.set((stamp[g], s, top));
+            }
+            out.push((s, i));
+        }
+    };
     // `local` before a move, from kept checks. Every move of a visit is scored against the same state, and a
     // fragment is in the moves of many visits (g in all of its own, a long holder in those of each fragment beside
     // it), so each fragment's checks under its name are kept: the value each adds, in `local`'s order, and the
@@ -875,11 +932,7 @@ pub fn improve(
             }
             // Candidate names: the best few by the quick score, among the best by one frame's.
             quick_scores.clear();
-            for i in 0..n {
-                if Some(i as u32) != a {
-                    quick_scores.push((quick_at(&holder, &quick_stamp, g, i, 1, true).0, i));
-                }
-            }
+            quick_one_frame(&holder, &quick_stamp, g, a, &mut quick_scores);
             best_first(&mut quick_scores, 2 * opts.candidates);
             for q in quick_scores.iter_mut() {
                 q.0 = quick(&holder, &quick_stamp, g, q.1).0;
