@@ -303,6 +303,37 @@ const TRUST_MM: f64 = 5.0;
 /// made again as needed; the scores are the same either way.
 const KEPT_TERMS: usize = 1 << 20;
 
+/// The distances from one fragment's point to every marker's holder in the frames of its quick score (see
+/// `quick_raw` in [`improve`]), row by row, for the fragment's stamp; a fragment id of `usize::MAX` for none yet.
+#[derive(Debug)]
+struct QuickRows {
+    fragment: usize,
+    frames: usize,
+    stamp: u32,
+    /// Frames picked: `dist` holds one row of one entry per marker for each.
+    picked: usize,
+    dist: Vec<f64>,
+}
+
+impl Default for QuickRows {
+    fn default() -> Self {
+        QuickRows {
+            fragment: usize::MAX,
+            frames: 0,
+            stamp: 0,
+            picked: 0,
+            dist: Vec::new(),
+        }
+    }
+}
+
+/// Most moves whose scores after are kept (see `after_kept` in [`improve`]), after which they are all dropped and
+/// made again as needed; the scores are the same either way.
+const KEPT_MOVES: usize = 1 << 16;
+/// Fewest fragments of a move whose scores after are kept: smaller moves seldom come again with the same
+/// fragments unchanged, and keeping them cost more than it saved (8 against 2 and 4, on the soma benches).
+const KEPT_MOVE_SIZE: usize = 8;
+
 /// Where one fragment's checks under its current name are kept (see `before_score` in [`improve`]): its terms
 /// and the fragments they are made against, as ranges of the shared arenas of one epoch, and their plain sum.
 #[derive(Debug, Clone, Copy, Default)]
@@ -313,6 +344,18 @@ struct Kept {
     terms: (usize, usize),
     against: (usize, usize),
     alone: f64,
+}
+
+/// Keeps the `keep` highest scores of `list`, highest first, ties in name order: what a stable sort by score,
+/// highest first, then cutting to `keep` makes of a list in name order, since (score, name) orders the entries
+/// wholly. Picking the few first is cheaper than sorting the whole list, once per fragment visited.
+fn best_first(list: &mut Vec<(f64, usize)>, keep: usize) {
+    let by_score = |x: &(f64, usize), y: &(f64, usize)| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1));
+    if list.len() > keep {
+        list.select_nth_unstable_by(keep, by_score);
+        list.truncate(keep);
+    }
+    list.sort_unstable_by(by_score);
 }
 
 /// Improves the fragment names in place (see the module docs). Returns how many moves were made.
@@ -491,14 +534,13 @@ pub fn improve(
         }
     };
     let pair_score = |p: &Pair, d: f64| pair_score_with(p, d, true);
-    // Score of fragments `set` under the current `holder`/`names`; pairs inside the set count half from each side.
-    // `member` flags the fragments of `set` (a lookup per pair instead of a scan of the set).
-    let local = |holder: &[Held], names: &[Option<u32>], set: &[usize], member: &[bool]| -> f64 {
-        let mut total = 0.0;
-        for &c in set {
-            let Some(i) = names[c].map(|x| x as usize) else {
-                continue;
-            };
+    // The score of a move's fragments (`local`) under the current `holder`/`names` is the sum, in the move's order,
+    // of each named one's part times its sample weight; pairs inside the move count half from each side. This is
+    // one fragment's part, `None` for a fragment with no name; `member` flags the move's fragments (a lookup per
+    // pair instead of a scan of the move).
+    let local_one =
+        |holder: &[Held], names: &[Option<u32>], c: usize, member: &[bool]| -> Option<f64> {
+            let i = names[c]? as usize;
             let mut s = 0.0;
             for &(f, k) in &samples[c] {
                 let p = obs.points[k];
@@ -516,18 +558,97 @@ pub fn improve(
                 }
                 s += chiral(holder, f, &p, i).0;
             }
-            total += s * sample_weight[c];
-        }
-        total
-    };
+            Some(s)
+        };
     // A quick score of fragment g as marker i at a few frames, against the current holders, and the best it
     // could be (every pair checked passing).
-    let quick_raw =
-        |holder: &[Held], g: usize, i: usize, frames: usize, sharp: bool| -> (f64, f64) {
-            let list = &samples[g];
-            let step = (list.len() / frames).max(1);
-            let (mut s, mut top) = (0.0, 0.0);
-            for &(f, k) in list.iter().skip(list.len() % step / 2).step_by(step) {
+    //
+    // The scores are asked for many names of one fragment in a row (every name at each visit, every name of a
+    // holder in a chain), and each name's pairs measure g's point against the same holders: the distances from g's
+    // point to every marker's holder in its few frames are taken once (`rows`, -1 where no other fragment holds
+    // the marker; a norm is never negative) and read by each name. They are the same `(p - q).norm()` as before,
+    // added in the same order, so every score is the same to the bit. Like a quick score, the rows read `holder`
+    // only in g's sample frames, so they stay exact while g's stamp does.
+    let rows = [(); 2].map(|_| std::cell::RefCell::new(QuickRows::default()));
+    // The frames of g's samples a quick score on `frames` of them reads: every step-th from the middle of the
+    // remainder. Those of the four-frame scores are worked out once per fragment: integer divisions per score
+    // were a tenth of its time.
+    let pick = |len: usize, frames: usize| {
+        let step = (len / frames).max(1);
+        (len % step / 2, step)
+    };
+    let four: Vec<(usize, usize)> = samples.iter().map(|l| pick(l.len(), 4)).collect();
+    let quick_step = |g: usize, frames: usize| match frames {
+        1 => (0, samples[g].len().max(1)),
+        4 => four[g],
+        _ => pick(samples[g].len(), frames),
+    };
+    // The rows of fragment g's picked frames under the current holders, for its stamp `stamp`.
+    let fill_rows = |holder: &[Held], g: usize, frames: usize, stamp: u32, rows: &mut QuickRows| {
+        let (skip, step) = quick_step(g, frames);
+        let list = &samples[g];
+        let picked = (skip..list.len()).step_by(step);
+        rows.fragment = g;
+        rows.frames = frames;
+        rows.stamp = stamp;
+        rows.dist.clear();
+        rows.picked = picked.len();
+        for x in picked {
+            let (f, k) = list[x];
+            let p = obs.points[k];
+            rows.dist
+                .extend(holder[f * n..(f + 1) * n].iter().map(|&h| {
+                    if h.is_none() || h.frag() == g {
+                        -1.0
+                    } else {
+                        (p - obs.points[h.obs()]).norm()
+                    }
+                }));
+        }
+    };
+    // The sums `(s, top)` with marker i's checks at frame f (observation k, distances `dist` to each marker's
+    // holder) added on, one by one.
+    let add_frame = |holder: &[Held],
+                     dist: &[f64],
+                     f: usize,
+                     k: usize,
+                     i: usize,
+                     sharp: bool,
+                     (mut s, mut top): (f64, f64)|
+     -> (f64, f64) {
+        for pair in &near[i] {
+            let d = dist[pair.other];
+            if d < 0.0 {
+                continue;
+            }
+            s += pair_score_with(pair, d, sharp);
+            top += pair.weight;
+        }
+        let (cs, ct) = chiral(holder, f, &obs.points[k], i);
+        (s + cs, top + ct)
+    };
+    // The score from the picked frame `from.0` on, added to the sums `from.1` and `from.2` of the frames before it.
+    let quick_raw = |holder: &[Held],
+                     stamp: &[u32],
+                     g: usize,
+                     i: usize,
+                     frames: usize,
+                     sharp: bool,
+                     from: (usize, f64, f64)|
+     -> (f64, f64) {
+        let (skip, step) = quick_step(g, frames);
+        let list = &samples[g];
+        let picked = (skip..list.len()).step_by(step);
+        // The one-frame and the four-frame scores' rows kept apart: a visit asks for both in turn.
+        let mut rows = rows[usize::from(frames == 1)].borrow_mut();
+        let (done, mut s, mut top) = from;
+        let fresh = (rows.fragment, rows.frames, rows.stamp) != (g, frames, stamp[g]);
+        if fresh && !sharp {
+            // The score on the bounds is asked for one name per visit, g's own, and decides whether the visit
+            // goes on: its few distances are taken as they are needed (the same norms), and the rows are made
+            // only for the names scored after it, when there are any.
+            for x in picked.skip(done) {
+                let (f, k) = list[x];
                 let p = obs.points[k];
                 for pair in &near[i] {
                     let h = holder[f * n + pair.other];
@@ -541,8 +662,25 @@ pub fn improve(
                 s += cs;
                 top += ct;
             }
-            (s, top)
-        };
+            return (s, top);
+        }
+        if fresh {
+            fill_rows(holder, g, frames, stamp[g], &mut rows);
+        }
+        for x in done..rows.picked {
+            let (f, k) = list[skip + x * step];
+            (s, top) = add_frame(
+                holder,
+                &rows.dist[x * n..(x + 1) * n],
+                f,
+                k,
+                i,
+                sharp,
+                (s, top),
+            );
+        }
+        (s, top)
+    };
     // The quick scores asked for again and again (each fragment's for every name at each visit, a holder's for
     // every name in each chain), kept until a move changes a holder in the fragment's span: a quick score reads
     // `holder` only in frames of g's samples, inside g's span, and a move writes it only inside the spans of the
@@ -566,22 +704,65 @@ pub fn improve(
             (1, true) => 0,
             (4, true) => 1,
             (4, false) => 2,
-            _ => return quick_raw(holder, g, i, frames, sharp),
+            _ => return quick_raw(holder, stamp, g, i, frames, sharp, (0, 0.0, 0.0)),
         };
         if !cached {
-            return quick_raw(holder, g, i, frames, sharp);
+            return quick_raw(holder, stamp, g, i, frames, sharp, (0, 0.0, 0.0));
         }
         let entry = &quick_cache[(variant * nf + g) * n + i];
         let (st, s, top) = entry.get();
         if st == stamp[g] {
             return (s, top);
         }
-        let (s, top) = quick_raw(holder, g, i, frames, sharp);
+        // The one-frame score reads the first sample, and so does the four-frame one when the remainder leaves it
+        // first: then the four-frame sums start where the one-frame ones stop (the same terms added in the same
+        // order from the same zeros, so the same bits), and a fragment's best names, scored on one frame and then
+        // on four, have their first frame scored once.
+        let mut from = (0, 0.0, 0.0);
+        if variant == 1 && !samples[g].is_empty() && quick_step(g, 4).0 == 0 {
+            let (st, s, top) = quick_cache[g * n + i].get();
+            if st == stamp[g] {
+                from = (1, s, top);
+            }
+        }
+        let (s, top) = quick_raw(holder, stamp, g, i, frames, sharp, from);
         entry.set((stamp[g], s, top));
         (s, top)
     };
     let quick =
         |holder: &[Held], stamp: &[u32], g: usize, i: usize| quick_at(holder, stamp, g, i, 4, true);
+    // The one-frame quick scores of g as every name but `skip`, in name order, into `out`: `quick_at(.., 1, true)`
+    // for each, in one loop over the one frame's row rather than a call and a look at the rows per name (the
+    // same terms from the same zeros, so the same scores).
+    let quick_one_frame = |holder: &[Held],
+                           stamp: &[u32],
+                           g: usize,
+                           skip: Option<u32>,
+                           out: &mut Vec<(f64, usize)>| {
+        let mut rows = rows[1].borrow_mut();
+        for i in (0..n).filter(|&i| Some(i as u32) != skip) {
+            let entry = quick_cache.get(g * n + i);
+            if let Some((st, s, _)) = entry.map(std::cell::Cell::get)
+                && st == stamp[g]
+            {
+                out.push((s, i));
+                continue;
+            }
+            let (s, top) = match samples[g].first() {
+                None => (0.0, 0.0),
+                Some(&(f, k)) => {
+                    if (rows.fragment, rows.frames, rows.stamp) != (g, 1, stamp[g]) {
+                        fill_rows(holder, g, 1, stamp[g], &mut rows);
+                    }
+                    add_frame(holder, &rows.dist[..n], f, k, i, true, (0.0, 0.0))
+                }
+            };
+            if let Some(e) = entry {
+                e.set((stamp[g], s, top));
+            }
+            out.push((s, i));
+        }
+    };
     // `local` before a move, from kept checks. Every move of a visit is scored against the same state, and a
     // fragment is in the moves of many visits (g in all of its own, a long holder in those of each fragment beside
     // it), so each fragment's checks under its name are kept: the value each adds, in `local`'s order, and the
@@ -628,7 +809,7 @@ pub fn improve(
                     e.alone
                 }
             } else {
-                // `local`'s loop, keeping its terms on the way.
+                // `local_one`'s loop, keeping its terms on the way.
                 if kept_terms.len() >= KEPT_TERMS {
                     kept_terms.clear();
                     kept_against.clear();
@@ -719,6 +900,19 @@ pub fn improve(
     // Scratch of `consider`, kept across calls: the moved fragments, their names before, and their flags.
     let (mut set, mut old): (Vec<usize>, Move) = (Vec::new(), Vec::new());
     let mut member = vec![false; nf];
+    // Each fragment's part of `local` after a move (and its stamp then), by the move's fragments and names in id
+    // order: the same move is scored at the visit of each fragment in it (a mirror move of a whole segment, over
+    // the fragments of most of the trial, once for each of them). A fragment's part reads its name, the move's
+    // membership and `holder` in its own frames only; there the state after the move is the state before it
+    // (the same while the fragment's stamp is, as for its quick scores) with the move's renames written in, so
+    // with the same move and the same stamp it is the same number, and summed again in the move's order `local`
+    // is the same to the bit.
+    let mut after_kept: std::collections::HashMap<Move, Vec<(u32, Option<f64>)>> =
+        std::collections::HashMap::new();
+    let mut parts: Vec<(u32, Option<f64>)> = Vec::new();
+    let mut sorted: Move = Vec::new();
+    // The fragments found so far in the stretch of a mirror move (a lookup per frame and name instead of a scan).
+    let mut in_stretch = vec![false; nf];
     for _ in 0..opts.sweeps {
         let mut moved = 0;
         changed.clear();
@@ -738,13 +932,8 @@ pub fn improve(
             }
             // Candidate names: the best few by the quick score, among the best by one frame's.
             quick_scores.clear();
-            for i in 0..n {
-                if Some(i as u32) != a {
-                    quick_scores.push((quick_at(&holder, &quick_stamp, g, i, 1, true).0, i));
-                }
-            }
-            quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
-            quick_scores.truncate(2 * opts.candidates);
+            quick_one_frame(&holder, &quick_stamp, g, a, &mut quick_scores);
+            best_first(&mut quick_scores, 2 * opts.candidates);
             for q in quick_scores.iter_mut() {
                 q.0 = quick(&holder, &quick_stamp, g, q.1).0;
             }
@@ -757,21 +946,77 @@ pub fn improve(
                     member[c] = true;
                 }
                 let before = before_score(holder, names, &set, &member, &quick_stamp);
-                old.clear();
-                old.extend(set.iter().map(|&c| (c, names[c])));
-                for &(c, _) in &change {
-                    set_name(holder, names, c, None);
-                }
-                for &(c, to) in &change {
-                    set_name(holder, names, c, to);
-                }
-                let after = local(holder, names, &set, &member);
-                for &(c, _) in old.iter() {
-                    set_name(holder, names, c, None);
-                }
-                for &(c, to) in old.iter() {
-                    set_name(holder, names, c, to);
-                }
+                // A move that only takes names away (g's own un-naming) leaves its fragments nothing to score:
+                // `local` would add no term to its 0.0, so it is not made and undone over their whole lives.
+                let after = if change.iter().all(|c| c.1.is_none()) {
+                    0.0
+                } else {
+                    // `local` after the move, each fragment's part kept from the last time this same move was
+                    // scored when the fragment's stamp is still the same, summed again in the move's order.
+                    // The parts are kept by the move's fragments in id order: a fragment's part does not depend
+                    // on the order the move lists them in (each visit lists a mirror move's from its own
+                    // fragment outwards), only their sum does, which is taken in the move's order.
+                    let keep = change.len() >= KEPT_MOVE_SIZE;
+                    sorted.clear();
+                    if keep {
+                        sorted.extend_from_slice(&change);
+                        sorted.sort_unstable();
+                    } else {
+                        sorted.extend(change.iter().map(|&(c, _)| (c, None)));
+                    }
+                    let at = |c: usize| {
+                        if keep {
+                            sorted.binary_search_by_key(&c, |x| x.0).unwrap_or(0)
+                        } else {
+                            set.iter().position(|&x| x == c).unwrap_or(0)
+                        }
+                    };
+                    let known = if keep { after_kept.get(&sorted) } else { None };
+                    let still = |x: usize| {
+                        known.is_some_and(|parts| parts[x].0 == quick_stamp[sorted[x].0])
+                    };
+                    parts.clear();
+                    if let Some(kept) = known
+                        && (0..sorted.len()).all(still)
+                    {
+                        parts.extend_from_slice(kept);
+                    } else {
+                        old.clear();
+                        old.extend(set.iter().map(|&c| (c, names[c])));
+                        for &(c, _) in &change {
+                            set_name(holder, names, c, None);
+                        }
+                        for &(c, to) in &change {
+                            set_name(holder, names, c, to);
+                        }
+                        for (x, &(c, _)) in sorted.iter().enumerate() {
+                            let part = match known {
+                                Some(kept) if still(x) => kept[x].1,
+                                _ => local_one(holder, names, c, &member),
+                            };
+                            parts.push((quick_stamp[c], part));
+                        }
+                        for &(c, _) in old.iter() {
+                            set_name(holder, names, c, None);
+                        }
+                        for &(c, to) in old.iter() {
+                            set_name(holder, names, c, to);
+                        }
+                        if keep {
+                            if after_kept.len() >= KEPT_MOVES {
+                                after_kept.clear();
+                            }
+                            after_kept.insert(sorted.clone(), parts.clone());
+                        }
+                    }
+                    let mut total = 0.0;
+                    for &c in set.iter() {
+                        if let Some(s) = parts[at(c)].1 {
+                            total += s * sample_weight[c];
+                        }
+                    }
+                    total
+                };
                 for &c in set.iter() {
                     member[c] = false;
                 }
@@ -791,16 +1036,20 @@ pub fn improve(
             {
                 let (mut lo, mut hi) = span[g];
                 let mut set: Vec<usize> = vec![g];
+                in_stretch[g] = true;
                 // Frames already searched for holders; the stretch grows to cover every holder found.
                 let mut scanned: Option<(usize, usize)> = None;
                 while scanned != Some((lo, hi)) {
-                    for f in lo..=hi {
-                        if scanned.is_some_and(|(a, b)| (a..=b).contains(&f)) {
-                            continue;
-                        }
+                    // The frames not searched yet, in order: those before the searched ones, then those after.
+                    let (first, then) = match scanned {
+                        None => (lo..hi + 1, 0..0),
+                        Some((a, b)) => (lo..a, b + 1..hi + 1),
+                    };
+                    for f in first.chain(then) {
                         for &(k, _) in perm {
                             let h = holder[f * n + k];
-                            if !h.is_none() && !set.contains(&h.frag()) {
+                            if !h.is_none() && !in_stretch[h.frag()] {
+                                in_stretch[h.frag()] = true;
                                 set.push(h.frag());
                             }
                         }
@@ -810,6 +1059,9 @@ pub fn improve(
                         lo = lo.min(span[c].0);
                         hi = hi.max(span[c].1);
                     }
+                }
+                for &c in &set {
+                    in_stretch[c] = false;
                 }
                 let change: Move = set
                     .iter()
@@ -853,8 +1105,8 @@ pub fn improve(
                         .map(|c| (quick(&holder, &quick_stamp, longest, c).0, c))
                         .filter(|x| x.0 > 0.0)
                         .collect();
-                    own.sort_by(|x, y| y.0.total_cmp(&x.0));
-                    for &(_, c) in own.iter().take(2) {
+                    best_first(&mut own, 2);
+                    for &(_, c) in &own {
                         let mut change: Move = vec![(g, Some(b as u32))];
                         change.extend(holders.iter().map(|&h| (h, Some(c as u32))));
                         let mut displaced: Vec<usize> = Vec::new();
@@ -904,8 +1156,8 @@ pub fn improve(
                         .map(|c| (quick(&holder, &quick_stamp, h, c).0, c))
                         .filter(|x| x.0 > 0.0)
                         .collect();
-                    own.sort_by(|x, y| y.0.total_cmp(&x.0));
-                    next.extend(own.iter().take(2).map(|x| x.1));
+                    best_first(&mut own, 2);
+                    next.extend(own.iter().map(|x| x.1));
                     for c in next {
                         let mut change: Move = vec![(g, Some(b as u32)), (h, Some(c as u32))];
                         for &(f, _) in &frag_obs[h] {
