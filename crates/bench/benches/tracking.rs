@@ -40,17 +40,17 @@ fn label_soma(name: &str, form: InputForm, bencher: Bencher) {
         .bench_local(|| assign_with_model(&input, &model, &options));
 }
 
-#[divan::bench(sample_count = 10, sample_size = 1)]
+#[divan::bench(sample_count = 40, sample_size = 1)]
 fn label_soma_34(bencher: Bencher) {
     label_soma(WALKING5, InputForm::Tracklets, bencher);
 }
 
-#[divan::bench(sample_count = 10, sample_size = 1)]
+#[divan::bench(sample_count = 40, sample_size = 1)]
 fn label_soma_points_34(bencher: Bencher) {
     label_soma(WALKING5, InputForm::Points, bencher);
 }
 
-#[divan::bench(sample_count = 10, sample_size = 1)]
+#[divan::bench(sample_count = 40, sample_size = 1)]
 fn label_soma_42(bencher: Bencher) {
     label_soma(
         "opensim-core--OpenSim__Common__Test__dataWithNaNsWithSpaces.trc",
@@ -59,7 +59,7 @@ fn label_soma_42(bencher: Bencher) {
     );
 }
 
-#[divan::bench(sample_count = 10, sample_size = 1)]
+#[divan::bench(sample_count = 40, sample_size = 1)]
 fn label_soma_39(bencher: Bencher) {
     label_soma(
         "kineticstoolkit--data__kinematics_tennis_serve.c3d",
