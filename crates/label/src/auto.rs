@@ -274,8 +274,8 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
             &options.track.boot,
             // The first boot's attempts are boots of frames spread over the trial against this same model
             // when no pair was dropped: a stretch holding one of them uses it instead of booting a frame of its
-            // own. Against the model with loose pairs dropped they are not what its boot would give (taking
-            // them there cost the static turn up to 8 points under clean + so3).
+            // own. Against the model with loose pairs dropped they are not what its boot would give: taking
+            // them there cost the static-calibrated walk 7 points under clean + so3 (seeds 4-5).
             if refined.is_none() { &first_boots } else { &[] },
         );
         crate::tracking::refine_fragments(model, &obs, &mut frag_names);
