@@ -15,6 +15,8 @@
 //! 4. **Verification** against the template's rigid pair distances; markers that fail are dropped, and the boot is
 //!    accepted only when enough markers are verified (the *entrance threshold*).
 
+use std::cell::OnceCell;
+
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::assignment::Assigner;
@@ -602,8 +604,8 @@ pub fn articulate(
             let (ra, rb, rc) = (model.reference[a], model.reference[b], model.reference[c3]);
             // A budget of placements keeps dense clouds (100+ points) from taking hundreds of milliseconds.
             let mut budget = 400usize;
-            let place = |p: usize, q: usize, r: usize, best: &mut (f64, Isometry3<f64>)| {
-                if let Some(t) = kabsch(&[ra, rb, rc], &[points[p], points[q], points[r]]) {
+            let place = |t: Option<Isometry3<f64>>, best: &mut (f64, Isometry3<f64>)| {
+                if let Some(t) = t {
                     let pr = prior(&t);
                     if pr >= best.0 {
                         return;
@@ -615,34 +617,28 @@ pub fn articulate(
                 }
             };
             match spacing {
-                // The same placements in the same order as the scan below, from the frame's lists of point
-                // pairs that fit the triangle's sides (see [`Spacing`]), kept to the points near the segment.
+                // The same placements in the same order as the scan below, from the frame's list of point
+                // triples that fit the triangle's sides (see [`Spacing`]), kept to the points near the segment.
+                // The scan stopped placing once the budget was spent, so stopping the list there is the same.
                 Some(sp) => {
                     is_near.clear();
                     is_near.resize(points.len(), false);
                     for &j in &near {
                         is_near[j] = true;
                     }
-                    for &(p, q) in &sp.sides[s] {
-                        let (p, q) = (p as usize, q as usize);
-                        if !is_near[p] || !is_near[q] {
+                    for (k, &[p, q, r]) in sp.triples[s].iter().enumerate() {
+                        let (p, q, r) = (p as usize, q as usize, r as usize);
+                        if !is_near[p] || !is_near[q] || !is_near[r] {
                             continue;
                         }
-                        for &r in sp.thirds(s, p) {
-                            let r = r as usize;
-                            if !is_near[r]
-                                || r == p
-                                || r == q
-                                || (sp.get(q, r) - dbc).abs() > anchor_tol(dbc)
-                            {
-                                continue;
-                            }
-                            if budget == 0 {
-                                break;
-                            }
-                            budget -= 1;
-                            place(p, q, r, &mut best);
+                        if budget == 0 {
+                            break;
                         }
+                        budget -= 1;
+                        let t = sp.placed[s][k].get_or_init(|| {
+                            kabsch(&[ra, rb, rc], &[points[p], points[q], points[r]])
+                        });
+                        place(*t, &mut best);
                     }
                 }
                 None => {
@@ -664,7 +660,10 @@ pub fn articulate(
                                     break;
                                 }
                                 budget -= 1;
-                                place(p, q, r, &mut best);
+                                place(
+                                    kabsch(&[ra, rb, rc], &[points[p], points[q], points[r]]),
+                                    &mut best,
+                                );
                             }
                         }
                     }
@@ -704,16 +703,20 @@ fn anchor_tol(d: f64) -> f64 {
 /// segment's anchor triangle (a, b, c) on three points near the segment whose distances fit its sides; scanning
 /// every pair and triple of points near each segment for each candidate, and taking a root per pair, was the
 /// larger part of a boot's articulation. Here are the pairwise distances (each exactly
-/// `(points[b] - points[a]).norm()`), and per segment the point pairs (p, q) that fit side ab and, for each p, the
-/// points r that fit side ac, both in index order, so the search tries the same placements in the same order.
+/// `(points[b] - points[a]).norm()`), and per segment the point triples (p, q, r) whose distances fit sides ab,
+/// ac and bc, in the order the scan met them (p, then q, then r, each by index), so the search tries the same
+/// placements in the same order; only which points are near the segment depends on the candidate.
+///
+/// A placement (the rigid fit of the triangle onto its three points) depends on nothing else either, and a
+/// boot's candidates mostly try the same ones (the segment's near points overlap): each is fitted the first time
+/// one asks for it and kept for the others, the same transform to the bit as fitting it again.
 pub struct Spacing {
     m: usize,
     d: Vec<f64>,
-    /// Per segment, the (p, q) fitting side ab, in order of p then q (none for a segment without an anchor).
-    sides: Vec<Vec<(u32, u32)>>,
-    /// Per segment, the r fitting side ac from each p: `third[s][third_start[s][p]..third_start[s][p + 1]]`.
-    third: Vec<Vec<u32>>,
-    third_start: Vec<Vec<usize>>,
+    /// Per segment, the (p, q, r) fitting its anchor's sides (none for a segment without an anchor).
+    triples: Vec<Vec<[u32; 3]>>,
+    /// Per segment, the placement on each of `triples`, once asked for.
+    placed: Vec<Vec<OnceCell<Option<Isometry3<f64>>>>>,
 }
 
 impl Spacing {
@@ -729,50 +732,48 @@ impl Spacing {
             }
         }
         let segments = model.segments.len();
-        let (mut sides, mut third, mut third_start) = (
-            vec![Vec::new(); segments],
-            vec![Vec::new(); segments],
-            vec![Vec::new(); segments],
-        );
-        for s in 0..segments {
-            let Some((_, [dab, dac, _])) = anchor_sides(model, s) else {
+        let mut triples = vec![Vec::new(); segments];
+        // The r fitting side ac from the current p.
+        let mut third: Vec<u32> = Vec::new();
+        for (s, list) in triples.iter_mut().enumerate() {
+            let Some((_, [dab, dac, dbc])) = anchor_sides(model, s) else {
                 continue;
             };
             // The scan in `articulate` rules out a pair whose miss is over the tolerance; a NaN one it keeps.
             let fits = |miss: f64, tol: f64| miss <= tol || miss.is_nan();
             for p in 0..m {
+                third.clear();
+                third.extend(
+                    (0..m as u32)
+                        .filter(|&r| fits((d[p * m + r as usize] - dac).abs(), anchor_tol(dac))),
+                );
                 for q in 0..m {
-                    if p != q && fits((d[p * m + q] - dab).abs(), anchor_tol(dab)) {
-                        sides[s].push((p as u32, q as u32));
+                    if p == q || !fits((d[p * m + q] - dab).abs(), anchor_tol(dab)) {
+                        continue;
+                    }
+                    for &r in &third {
+                        let r = r as usize;
+                        if r != p && r != q && fits((d[q * m + r] - dbc).abs(), anchor_tol(dbc)) {
+                            list.push([p as u32, q as u32, r as u32]);
+                        }
                     }
                 }
-            }
-            third_start[s].push(0);
-            for p in 0..m {
-                for r in 0..m {
-                    if fits((d[p * m + r] - dac).abs(), anchor_tol(dac)) {
-                        third[s].push(r as u32);
-                    }
-                }
-                third_start[s].push(third[s].len());
             }
         }
+        let placed = triples
+            .iter()
+            .map(|t| t.iter().map(|_| OnceCell::new()).collect())
+            .collect();
         Spacing {
             m,
             d,
-            sides,
-            third,
-            third_start,
+            triples,
+            placed,
         }
     }
 
     fn get(&self, a: usize, b: usize) -> f64 {
         self.d[a * self.m + b]
-    }
-
-    /// The points r fitting segment `s`'s side ac from `p`, in index order.
-    fn thirds(&self, s: usize, p: usize) -> &[u32] {
-        &self.third[s][self.third_start[s][p]..self.third_start[s][p + 1]]
     }
 }
 
