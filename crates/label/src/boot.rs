@@ -1218,6 +1218,9 @@ struct CoarseCloud {
     width: f64,
     /// Where each slab's points start in the sorted coordinates; one more entry, the end of the last.
     start: Vec<usize>,
+    /// For each slab index plus one that a query can take (see `nearest2_capped`), the box around the points of
+    /// the slabs it scans, as (least, greatest) single-precision coordinate per axis.
+    boxes: Vec<[(f32, f32); 3]>,
     cap2: f32,
 }
 
@@ -1268,14 +1271,30 @@ impl CoarseCloud {
                 .map(|k| order.get(k).map_or(1e18, |&j| points[j][c] as f32))
                 .collect()
         };
+        let (x, y, z): (Vec<f32>, Vec<f32>, Vec<f32>) = (coord(0), coord(1), coord(2));
+        // `f32::min` and `max` pass over a NaN coordinate, as the scan does (a NaN distance is never the least).
+        let boxes = (0..slabs + 2)
+            .map(|s| {
+                let (first, last) = (s.saturating_sub(2), s.min(slabs - 1));
+                let run = start[first]..start[last + 1];
+                [&x, &y, &z].map(|c| {
+                    c[run.clone()]
+                        .iter()
+                        .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
+                            (lo.min(v), hi.max(v))
+                        })
+                })
+            })
+            .collect();
         CoarseCloud {
-            x: coord(0),
-            y: coord(1),
-            z: coord(2),
+            x,
+            y,
+            z,
             axis,
             origin,
             width,
             start,
+            boxes,
             cap2: (cap * cap) as f32,
         }
     }
@@ -1290,14 +1309,32 @@ impl CoarseCloud {
         if !(v > -1.0 && v < (slabs + 1) as f64) {
             return cap2;
         }
-        let s = (v + 1.0) as usize; // the slab's index plus one, so that slab -1 is 0
+        // The slab's index plus one, so that slab -1 is 0; under 4098, so through `u32`, whose conversion is
+        // the cheaper.
+        let s = (v + 1.0) as u32 as usize;
         let (first, last) = (s.saturating_sub(2), s.min(slabs - 1));
         let (from, to) = (self.start[first], self.start[last + 1]);
         if from >= to {
             return cap2;
         }
-        let lanes = (to - from).div_ceil(LANES32) * LANES32;
         let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
+        // Most queries (a rotation far from right puts most markers away from the body) have no point within the
+        // cap. The squared distance to the box around the scanned points, computed as the scan computes one, is a
+        // lower bound of every point's to the bit: a point's offset on each axis is at least the box's, and
+        // rounding keeps that order through the differences, squares and sums. When it reaches the cap, so does
+        // every point's, and the answer is the cap's, as the scan's would be (the points a lane runs on to past
+        // the slabs are beyond the cap already).
+        let gap = |q: f32, (lo, hi): (f32, f32)| {
+            let (below, above) = (lo - q, q - hi);
+            let g = if below > above { below } else { above };
+            if g > 0.0 { g } else { 0.0 }
+        };
+        let [bx, by, bz] = self.boxes[s];
+        let (gx, gy, gz) = (gap(qx, bx), gap(qy, by), gap(qz, bz));
+        if gx * gx + gy * gy + gz * gz >= self.cap2 {
+            return cap2;
+        }
+        let lanes = (to - from).div_ceil(LANES32) * LANES32;
         let mut best = [f32::INFINITY; LANES32];
         let range = from..from + lanes;
         for ((xs, ys), zs) in self.x[range.clone()]
