@@ -1421,33 +1421,118 @@ pub fn cross_check_boots(
     let overlaps = |a: usize, b: usize| span[a].0 <= span[b].1 && span[b].0 <= span[a].1;
     let near = model.neighbour_pairs();
     let sample: Vec<usize> = (0..frames).step_by((frames / 80).max(1)).collect();
-    let mut at = vec![None; n];
-    // Mean pair-distance error of a labelling over the sample, and its named observations.
-    let mut fit = |names: &[Option<u32>]| -> (f64, usize) {
-        let (mut c, mut cnt) = (0.0, 0usize);
-        for &f in &sample {
-            obs.named_in_frame(f, names, &mut at);
-            for i in 0..n {
-                let Some(p) = at[i] else { continue };
-                for &(k, mean, tol) in &near[i] {
-                    if let Some(q) = at[k] {
-                        c += ((p - q).norm() - mean).abs() / tol;
-                        cnt += 1;
-                    }
+    // Mean pair-distance error of a labelling over the sample, and its named observations. The sum is one running
+    // sum over the sample's frames in order; a renaming changes the terms only of the frames that hold a renamed
+    // fragment, so each labelling's terms are kept, frame by frame, with the sum before each frame: a trial
+    // starts from the sum before its first changed frame, and adds the kept terms of every frame it leaves
+    // unchanged, in the same order, so its sum is the full sum to the bit. A trial taken keeps its terms for the
+    // next.
+    #[derive(Default)]
+    struct Sums {
+        /// The terms, frame after frame, where each sample frame's start, and the running sum before it.
+        terms: Vec<f64>,
+        start: Vec<usize>,
+        before: Vec<f64>,
+        total: f64,
+    }
+    /// Adds frame `f`'s terms under `names` to `c`, one by one as the sum takes them, and to `out`.
+    fn frame_terms(
+        obs: &Observations,
+        near: &[Vec<(usize, f64, f64)>],
+        f: usize,
+        names: &[Option<u32>],
+        at: &mut [Option<Point3<f64>>],
+        c: &mut f64,
+        out: &mut Vec<f64>,
+    ) {
+        obs.named_in_frame(f, names, at);
+        for (i, list) in near.iter().enumerate() {
+            let Some(p) = at[i] else { continue };
+            for &(k, mean, tol) in list {
+                if let Some(q) = at[k] {
+                    let t = ((p - q).norm() - mean).abs() / tol;
+                    *c += t;
+                    out.push(t);
                 }
             }
         }
-        let named = (0..nf)
+    }
+    let mut at = vec![None; n];
+    let (mut kept, mut trial) = (Sums::default(), Sums::default());
+    let mut renamed = vec![false; nf];
+    let named_in = |names: &[Option<u32>]| -> usize {
+        (0..nf)
             .filter(|&g| names[g].is_some())
             .map(|g| size[g])
-            .sum();
+            .sum()
+    };
+    // The fit of `trial_names` into `trial`: a renaming of `names`, whose sums are `kept`, or with `names` None,
+    // afresh.
+    let mut fit = |kept: &Sums,
+                   trial: &mut Sums,
+                   names: Option<&[Option<u32>]>,
+                   trial_names: &[Option<u32>]|
+     -> (f64, usize) {
+        if let Some(names) = names {
+            for (r, (a, b)) in renamed.iter_mut().zip(names.iter().zip(trial_names)) {
+                *r = a != b;
+            }
+        }
+        let changed = |renamed: &[bool], f: usize| {
+            obs.frame(f).any(|k| {
+                let g = obs.fragment[k];
+                g != NO_FRAGMENT && (g as usize) < nf && renamed[g as usize]
+            })
+        };
+        let first = match names {
+            Some(_) => (0..sample.len())
+                .find(|&x| changed(&renamed, sample[x]))
+                .unwrap_or(sample.len()),
+            None => 0,
+        };
+        trial.terms.clear();
+        trial.start.clear();
+        trial.before.clear();
+        let mut c = 0.0;
+        if first > 0 {
+            trial
+                .terms
+                .extend_from_slice(&kept.terms[..kept.start[first]]);
+            trial.start.extend_from_slice(&kept.start[..first]);
+            trial.before.extend_from_slice(&kept.before[..first]);
+            c = kept.before.get(first).copied().unwrap_or(kept.total);
+        }
+        for (x, &f) in sample.iter().enumerate().skip(first) {
+            trial.start.push(trial.terms.len());
+            trial.before.push(c);
+            if names.is_none() || changed(&renamed, f) {
+                frame_terms(
+                    obs,
+                    &near,
+                    f,
+                    trial_names,
+                    &mut at,
+                    &mut c,
+                    &mut trial.terms,
+                );
+            } else {
+                let terms = &kept.terms[kept.start[x]..kept.start[x + 1]];
+                for &t in terms {
+                    c += t;
+                }
+                trial.terms.extend_from_slice(terms);
+            }
+        }
+        trial.start.push(trial.terms.len());
+        trial.total = c;
+        let cnt = trial.terms.len();
         (
             if cnt == 0 {
                 f64::INFINITY
             } else {
                 c / cnt as f64
             },
-            named,
+            named_in(trial_names),
         )
     };
     let top = (0..frames).map(|f| obs.frame(f).len()).max().unwrap_or(0);
@@ -1502,7 +1587,8 @@ pub fn cross_check_boots(
     let accepted_boots = booted.len();
     let asked_by = |m: u32, i: u32| renames.iter().find(|e| e.0 == (m, i)).map_or(0, |e| e.1);
     let mut taken = 0;
-    let (mut now, mut named) = fit(names);
+    let (mut now, mut named) = fit(&kept, &mut trial, None, names);
+    std::mem::swap(&mut kept, &mut trial);
     for (f, assignment) in booted {
         let r = obs.frame(f);
         let mut change: Vec<(usize, u32)> = Vec::new();
@@ -1539,7 +1625,7 @@ pub fn cross_check_boots(
             trial_names
         };
         let trial_names = rename(names, &change);
-        let (after, named_after) = fit(&trial_names);
+        let (after, named_after) = fit(&kept, &mut trial, Some(names), &trial_names);
         // Or most boots agree on every renaming (wherever in the trial they saw it), and the fit is no worse.
         let agreed = change.iter().all(|&(g, i)| {
             names[g].is_none_or(|m| {
@@ -1551,6 +1637,7 @@ pub fn cross_check_boots(
         if better && 100 * named_after >= 99 * named {
             names.copy_from_slice(&trial_names);
             (now, named) = (after, named_after);
+            std::mem::swap(&mut kept, &mut trial);
             taken += 1;
             continue;
         }
@@ -1572,10 +1659,11 @@ pub fn cross_check_boots(
                 continue;
             }
             let trial_names = rename(names, &part);
-            let (after, named_after) = fit(&trial_names);
+            let (after, named_after) = fit(&kept, &mut trial, Some(names), &trial_names);
             if after < (1.0 - SEGMENT_MARGIN) * now && 100 * named_after >= 99 * named {
                 names.copy_from_slice(&trial_names);
                 (now, named) = (after, named_after);
+                std::mem::swap(&mut kept, &mut trial);
                 taken += 1;
             }
         }
