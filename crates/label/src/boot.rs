@@ -555,18 +555,28 @@ pub fn articulate(
     // The segment fits below ask for nearest points thousands of times per call: over lane-wise clouds.
     let free_cloud = SortedCloud::new(free.iter().map(|&j| points[j]));
     let mut near_cloud = Cloud::new([]);
-    // Capped fit of a segment's markers to the points near it; stops as soon as it exceeds `limit`.
-    let fit_within = |seg: &[usize], t: &Isometry3<f64>, near: &Cloud, limit: f64| -> f64 {
+    // Capped fit of a segment's markers to the points near it; stops as soon as it exceeds `limit`. Says whether
+    // it went through every marker, when it is the whole fit.
+    let fit_within = |seg: &[usize], t: &Isometry3<f64>, near: &Cloud, limit: f64| -> (f64, bool) {
         let mut total = 0.0;
         for &i in seg {
             let x = t * model.reference[i];
             total += near.nearest_d2(&x).min(CAP * CAP);
             if total > limit {
-                return total;
+                return (total, false);
             }
         }
-        total
+        (total, true)
     };
+    // The segment's best transform so far and its cost; its whole capped fit, when that has been made already
+    // (it is again, the same sum, in the final comparison); and whether it is still the global fit, whose segment
+    // ICP is made already (the same steps from the same start).
+    struct Best {
+        cost: f64,
+        t: Isometry3<f64>,
+        fit: Option<f64>,
+        global: bool,
+    }
     for (s, seg) in model.segments.iter().enumerate() {
         if seg.len() < 3 || wanted.is_some_and(|w| seg.iter().all(|&i| !w[i])) {
             continue;
@@ -593,26 +603,45 @@ pub fn articulate(
         }
         near_cloud.refill(near.iter().map(|&j| points[j]));
         let near_cloud = &near_cloud;
-        let fit = |seg: &[usize], t: &Isometry3<f64>| fit_within(seg, t, near_cloud, f64::INFINITY);
-        let mut best = (fit(seg, global), *global);
+        let fit =
+            |seg: &[usize], t: &Isometry3<f64>| fit_within(seg, t, near_cloud, f64::INFINITY).0;
+        let fit_global = fit(seg, global);
+        let mut best = Best {
+            cost: fit_global,
+            t: *global,
+            fit: Some(fit_global),
+            global: true,
+        };
         let icp = segment_icp(model, seg, points, &free, &free_cloud, *global);
-        let c = fit(seg, &icp) + prior(&icp);
-        if c < best.0 {
-            best = (c, icp);
+        let fit_icp = fit(seg, &icp);
+        let c = fit_icp + prior(&icp);
+        if c < best.cost {
+            best = Best {
+                cost: c,
+                t: icp,
+                fit: Some(fit_icp),
+                global: false,
+            };
         }
         if let Some(([a, b, c3], [dab, dac, dbc])) = anchor_sides(model, s) {
             let (ra, rb, rc) = (model.reference[a], model.reference[b], model.reference[c3]);
             // A budget of placements keeps dense clouds (100+ points) from taking hundreds of milliseconds.
             let mut budget = 400usize;
-            let place = |t: Option<Isometry3<f64>>, best: &mut (f64, Isometry3<f64>)| {
+            let place = |t: Option<Isometry3<f64>>, best: &mut Best| {
                 if let Some(t) = t {
                     let pr = prior(&t);
-                    if pr >= best.0 {
+                    if pr >= best.cost {
                         return;
                     }
-                    let c = fit_within(seg, &t, near_cloud, best.0 - pr) + pr;
-                    if c < best.0 {
-                        *best = (c, t);
+                    let (f, whole) = fit_within(seg, &t, near_cloud, best.cost - pr);
+                    let c = f + pr;
+                    if c < best.cost {
+                        *best = Best {
+                            cost: c,
+                            t,
+                            fit: whole.then_some(f),
+                            global: false,
+                        };
                     }
                 }
             };
@@ -670,11 +699,16 @@ pub fn articulate(
                 }
             }
         }
-        let t = segment_icp(model, seg, points, &free, &free_cloud, best.1);
-        let t = if fit(seg, &t) <= fit(seg, &best.1) {
+        let (t, fit_t) = if best.global {
+            (icp, fit_icp)
+        } else {
+            let t = segment_icp(model, seg, points, &free, &free_cloud, best.t);
+            (t, fit(seg, &t))
+        };
+        let t = if fit_t <= best.fit.unwrap_or_else(|| fit(seg, &best.t)) {
             t
         } else {
-            best.1
+            best.t
         };
         for &i in seg {
             pred[i] = t * model.reference[i];
