@@ -773,14 +773,20 @@ impl Spacing {
             let Some((_, [dab, dac, dbc])) = anchor_sides(model, s) else {
                 continue;
             };
-            // The scan in `articulate` rules out a pair whose miss is over the tolerance; a NaN one it keeps.
-            let fits = |miss: f64, tol: f64| miss <= tol || miss.is_nan();
+            // The scan in `articulate` rules out a pair whose miss is over the tolerance; a NaN one it keeps,
+            // which the negated comparison says in one instruction (`miss <= tol || miss.is_nan()` took two).
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let fits = |miss: f64, tol: f64| !(miss > tol);
             for p in 0..m {
                 third.clear();
                 third.extend(
                     (0..m as u32)
                         .filter(|&r| fits((d[p * m + r as usize] - dac).abs(), anchor_tol(dac))),
                 );
+                // No r for this p, so no triple whatever q is.
+                if third.is_empty() {
+                    continue;
+                }
                 for q in 0..m {
                     if p == q || !fits((d[p * m + q] - dab).abs(), anchor_tol(dab)) {
                         continue;
@@ -923,8 +929,10 @@ pub fn grow(
                 let mut bad = false;
                 for &(q, lo, hi, mid, half) in &near {
                     let d = spacing.get(j, q);
-                    let e = (lo - d).max(d - hi).max(0.0);
-                    if e > 0.0 {
+                    // Outside the bounds: `(lo - d).max(d - hi).max(0.0) > 0.0` as it was written, without its
+                    // NaN rules (a difference of two numbers is positive exactly when the first is the greater,
+                    // and a NaN distance fails both this and that).
+                    if d < lo || d > hi {
                         bad = true;
                         break;
                     }
