@@ -15,6 +15,8 @@
 //! 4. **Verification** against the template's rigid pair distances; markers that fail are dropped, and the boot is
 //!    accepted only when enough markers are verified (the *entrance threshold*).
 
+use std::cell::OnceCell;
+
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::assignment::Assigner;
@@ -553,18 +555,28 @@ pub fn articulate(
     // The segment fits below ask for nearest points thousands of times per call: over lane-wise clouds.
     let free_cloud = SortedCloud::new(free.iter().map(|&j| points[j]));
     let mut near_cloud = Cloud::new([]);
-    // Capped fit of a segment's markers to the points near it; stops as soon as it exceeds `limit`.
-    let fit_within = |seg: &[usize], t: &Isometry3<f64>, near: &Cloud, limit: f64| -> f64 {
+    // Capped fit of a segment's markers to the points near it; stops as soon as it exceeds `limit`. Says whether
+    // it went through every marker, when it is the whole fit.
+    let fit_within = |seg: &[usize], t: &Isometry3<f64>, near: &Cloud, limit: f64| -> (f64, bool) {
         let mut total = 0.0;
         for &i in seg {
             let x = t * model.reference[i];
             total += near.nearest_d2(&x).min(CAP * CAP);
             if total > limit {
-                return total;
+                return (total, false);
             }
         }
-        total
+        (total, true)
     };
+    // The segment's best transform so far and its cost; its whole capped fit, when that has been made already
+    // (it is again, the same sum, in the final comparison); and whether it is still the global fit, whose segment
+    // ICP is made already (the same steps from the same start).
+    struct Best {
+        cost: f64,
+        t: Isometry3<f64>,
+        fit: Option<f64>,
+        global: bool,
+    }
     for (s, seg) in model.segments.iter().enumerate() {
         if seg.len() < 3 || wanted.is_some_and(|w| seg.iter().all(|&i| !w[i])) {
             continue;
@@ -591,58 +603,71 @@ pub fn articulate(
         }
         near_cloud.refill(near.iter().map(|&j| points[j]));
         let near_cloud = &near_cloud;
-        let fit = |seg: &[usize], t: &Isometry3<f64>| fit_within(seg, t, near_cloud, f64::INFINITY);
-        let mut best = (fit(seg, global), *global);
+        let fit =
+            |seg: &[usize], t: &Isometry3<f64>| fit_within(seg, t, near_cloud, f64::INFINITY).0;
+        let fit_global = fit(seg, global);
+        let mut best = Best {
+            cost: fit_global,
+            t: *global,
+            fit: Some(fit_global),
+            global: true,
+        };
         let icp = segment_icp(model, seg, points, &free, &free_cloud, *global);
-        let c = fit(seg, &icp) + prior(&icp);
-        if c < best.0 {
-            best = (c, icp);
+        let fit_icp = fit(seg, &icp);
+        let c = fit_icp + prior(&icp);
+        if c < best.cost {
+            best = Best {
+                cost: c,
+                t: icp,
+                fit: Some(fit_icp),
+                global: false,
+            };
         }
         if let Some(([a, b, c3], [dab, dac, dbc])) = anchor_sides(model, s) {
             let (ra, rb, rc) = (model.reference[a], model.reference[b], model.reference[c3]);
             // A budget of placements keeps dense clouds (100+ points) from taking hundreds of milliseconds.
             let mut budget = 400usize;
-            let place = |p: usize, q: usize, r: usize, best: &mut (f64, Isometry3<f64>)| {
-                if let Some(t) = kabsch(&[ra, rb, rc], &[points[p], points[q], points[r]]) {
+            let place = |t: Option<Isometry3<f64>>, best: &mut Best| {
+                if let Some(t) = t {
                     let pr = prior(&t);
-                    if pr >= best.0 {
+                    if pr >= best.cost {
                         return;
                     }
-                    let c = fit_within(seg, &t, near_cloud, best.0 - pr) + pr;
-                    if c < best.0 {
-                        *best = (c, t);
+                    let (f, whole) = fit_within(seg, &t, near_cloud, best.cost - pr);
+                    let c = f + pr;
+                    if c < best.cost {
+                        *best = Best {
+                            cost: c,
+                            t,
+                            fit: whole.then_some(f),
+                            global: false,
+                        };
                     }
                 }
             };
             match spacing {
-                // The same placements in the same order as the scan below, from the frame's lists of point
-                // pairs that fit the triangle's sides (see [`Spacing`]), kept to the points near the segment.
+                // The same placements in the same order as the scan below, from the frame's list of point
+                // triples that fit the triangle's sides (see [`Spacing`]), kept to the points near the segment.
+                // The scan stopped placing once the budget was spent, so stopping the list there is the same.
                 Some(sp) => {
                     is_near.clear();
                     is_near.resize(points.len(), false);
                     for &j in &near {
                         is_near[j] = true;
                     }
-                    for &(p, q) in &sp.sides[s] {
-                        let (p, q) = (p as usize, q as usize);
-                        if !is_near[p] || !is_near[q] {
+                    for (k, &[p, q, r]) in sp.triples[s].iter().enumerate() {
+                        let (p, q, r) = (p as usize, q as usize, r as usize);
+                        if !is_near[p] || !is_near[q] || !is_near[r] {
                             continue;
                         }
-                        for &r in sp.thirds(s, p) {
-                            let r = r as usize;
-                            if !is_near[r]
-                                || r == p
-                                || r == q
-                                || (sp.get(q, r) - dbc).abs() > anchor_tol(dbc)
-                            {
-                                continue;
-                            }
-                            if budget == 0 {
-                                break;
-                            }
-                            budget -= 1;
-                            place(p, q, r, &mut best);
+                        if budget == 0 {
+                            break;
                         }
+                        budget -= 1;
+                        let t = sp.placed[s][k].get_or_init(|| {
+                            kabsch(&[ra, rb, rc], &[points[p], points[q], points[r]])
+                        });
+                        place(*t, &mut best);
                     }
                 }
                 None => {
@@ -664,18 +689,26 @@ pub fn articulate(
                                     break;
                                 }
                                 budget -= 1;
-                                place(p, q, r, &mut best);
+                                place(
+                                    kabsch(&[ra, rb, rc], &[points[p], points[q], points[r]]),
+                                    &mut best,
+                                );
                             }
                         }
                     }
                 }
             }
         }
-        let t = segment_icp(model, seg, points, &free, &free_cloud, best.1);
-        let t = if fit(seg, &t) <= fit(seg, &best.1) {
+        let (t, fit_t) = if best.global {
+            (icp, fit_icp)
+        } else {
+            let t = segment_icp(model, seg, points, &free, &free_cloud, best.t);
+            (t, fit(seg, &t))
+        };
+        let t = if fit_t <= best.fit.unwrap_or_else(|| fit(seg, &best.t)) {
             t
         } else {
-            best.1
+            best.t
         };
         for &i in seg {
             pred[i] = t * model.reference[i];
@@ -704,16 +737,20 @@ fn anchor_tol(d: f64) -> f64 {
 /// segment's anchor triangle (a, b, c) on three points near the segment whose distances fit its sides; scanning
 /// every pair and triple of points near each segment for each candidate, and taking a root per pair, was the
 /// larger part of a boot's articulation. Here are the pairwise distances (each exactly
-/// `(points[b] - points[a]).norm()`), and per segment the point pairs (p, q) that fit side ab and, for each p, the
-/// points r that fit side ac, both in index order, so the search tries the same placements in the same order.
+/// `(points[b] - points[a]).norm()`), and per segment the point triples (p, q, r) whose distances fit sides ab,
+/// ac and bc, in the order the scan met them (p, then q, then r, each by index), so the search tries the same
+/// placements in the same order; only which points are near the segment depends on the candidate.
+///
+/// A placement (the rigid fit of the triangle onto its three points) depends on nothing else either, and a
+/// boot's candidates mostly try the same ones (the segment's near points overlap): each is fitted the first time
+/// one asks for it and kept for the others, the same transform to the bit as fitting it again.
 pub struct Spacing {
     m: usize,
     d: Vec<f64>,
-    /// Per segment, the (p, q) fitting side ab, in order of p then q (none for a segment without an anchor).
-    sides: Vec<Vec<(u32, u32)>>,
-    /// Per segment, the r fitting side ac from each p: `third[s][third_start[s][p]..third_start[s][p + 1]]`.
-    third: Vec<Vec<u32>>,
-    third_start: Vec<Vec<usize>>,
+    /// Per segment, the (p, q, r) fitting its anchor's sides (none for a segment without an anchor).
+    triples: Vec<Vec<[u32; 3]>>,
+    /// Per segment, the placement on each of `triples`, once asked for.
+    placed: Vec<Vec<OnceCell<Option<Isometry3<f64>>>>>,
 }
 
 impl Spacing {
@@ -729,50 +766,54 @@ impl Spacing {
             }
         }
         let segments = model.segments.len();
-        let (mut sides, mut third, mut third_start) = (
-            vec![Vec::new(); segments],
-            vec![Vec::new(); segments],
-            vec![Vec::new(); segments],
-        );
-        for s in 0..segments {
-            let Some((_, [dab, dac, _])) = anchor_sides(model, s) else {
+        let mut triples = vec![Vec::new(); segments];
+        // The r fitting side ac from the current p.
+        let mut third: Vec<u32> = Vec::new();
+        for (s, list) in triples.iter_mut().enumerate() {
+            let Some((_, [dab, dac, dbc])) = anchor_sides(model, s) else {
                 continue;
             };
-            // The scan in `articulate` rules out a pair whose miss is over the tolerance; a NaN one it keeps.
-            let fits = |miss: f64, tol: f64| miss <= tol || miss.is_nan();
+            // The scan in `articulate` rules out a pair whose miss is over the tolerance; a NaN one it keeps,
+            // which the negated comparison says in one instruction (`miss <= tol || miss.is_nan()` took two).
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let fits = |miss: f64, tol: f64| !(miss > tol);
             for p in 0..m {
+                third.clear();
+                third.extend(
+                    (0..m as u32)
+                        .filter(|&r| fits((d[p * m + r as usize] - dac).abs(), anchor_tol(dac))),
+                );
+                // No r for this p, so no triple whatever q is.
+                if third.is_empty() {
+                    continue;
+                }
                 for q in 0..m {
-                    if p != q && fits((d[p * m + q] - dab).abs(), anchor_tol(dab)) {
-                        sides[s].push((p as u32, q as u32));
+                    if p == q || !fits((d[p * m + q] - dab).abs(), anchor_tol(dab)) {
+                        continue;
+                    }
+                    for &r in &third {
+                        let r = r as usize;
+                        if r != p && r != q && fits((d[q * m + r] - dbc).abs(), anchor_tol(dbc)) {
+                            list.push([p as u32, q as u32, r as u32]);
+                        }
                     }
                 }
-            }
-            third_start[s].push(0);
-            for p in 0..m {
-                for r in 0..m {
-                    if fits((d[p * m + r] - dac).abs(), anchor_tol(dac)) {
-                        third[s].push(r as u32);
-                    }
-                }
-                third_start[s].push(third[s].len());
             }
         }
+        let placed = triples
+            .iter()
+            .map(|t| t.iter().map(|_| OnceCell::new()).collect())
+            .collect();
         Spacing {
             m,
             d,
-            sides,
-            third,
-            third_start,
+            triples,
+            placed,
         }
     }
 
     fn get(&self, a: usize, b: usize) -> f64 {
         self.d[a * self.m + b]
-    }
-
-    /// The points r fitting segment `s`'s side ac from `p`, in index order.
-    fn thirds(&self, s: usize, p: usize) -> &[u32] {
-        &self.third[s][self.third_start[s][p]..self.third_start[s][p + 1]]
     }
 }
 
@@ -888,8 +929,10 @@ pub fn grow(
                 let mut bad = false;
                 for &(q, lo, hi, mid, half) in &near {
                     let d = spacing.get(j, q);
-                    let e = (lo - d).max(d - hi).max(0.0);
-                    if e > 0.0 {
+                    // Outside the bounds: `(lo - d).max(d - hi).max(0.0) > 0.0` as it was written, without its
+                    // NaN rules (a difference of two numbers is positive exactly when the first is the greater,
+                    // and a NaN distance fails both this and that).
+                    if d < lo || d > hi {
                         bad = true;
                         break;
                     }
@@ -1217,6 +1260,9 @@ struct CoarseCloud {
     width: f64,
     /// Where each slab's points start in the sorted coordinates; one more entry, the end of the last.
     start: Vec<usize>,
+    /// For each slab index plus one that a query can take (see `nearest2_capped`), the box around the points of
+    /// the slabs it scans, as (least, greatest) single-precision coordinate per axis.
+    boxes: Vec<[(f32, f32); 3]>,
     cap2: f32,
 }
 
@@ -1267,14 +1313,30 @@ impl CoarseCloud {
                 .map(|k| order.get(k).map_or(1e18, |&j| points[j][c] as f32))
                 .collect()
         };
+        let (x, y, z): (Vec<f32>, Vec<f32>, Vec<f32>) = (coord(0), coord(1), coord(2));
+        // `f32::min` and `max` pass over a NaN coordinate, as the scan does (a NaN distance is never the least).
+        let boxes = (0..slabs + 2)
+            .map(|s| {
+                let (first, last) = (s.saturating_sub(2), s.min(slabs - 1));
+                let run = start[first]..start[last + 1];
+                [&x, &y, &z].map(|c| {
+                    c[run.clone()]
+                        .iter()
+                        .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
+                            (lo.min(v), hi.max(v))
+                        })
+                })
+            })
+            .collect();
         CoarseCloud {
-            x: coord(0),
-            y: coord(1),
-            z: coord(2),
+            x,
+            y,
+            z,
             axis,
             origin,
             width,
             start,
+            boxes,
             cap2: (cap * cap) as f32,
         }
     }
@@ -1289,14 +1351,32 @@ impl CoarseCloud {
         if !(v > -1.0 && v < (slabs + 1) as f64) {
             return cap2;
         }
-        let s = (v + 1.0) as usize; // the slab's index plus one, so that slab -1 is 0
+        // The slab's index plus one, so that slab -1 is 0; under 4098, so through `u32`, whose conversion is
+        // the cheaper.
+        let s = (v + 1.0) as u32 as usize;
         let (first, last) = (s.saturating_sub(2), s.min(slabs - 1));
         let (from, to) = (self.start[first], self.start[last + 1]);
         if from >= to {
             return cap2;
         }
-        let lanes = (to - from).div_ceil(LANES32) * LANES32;
         let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
+        // Most queries (a rotation far from right puts most markers away from the body) have no point within the
+        // cap. The squared distance to the box around the scanned points, computed as the scan computes one, is a
+        // lower bound of every point's to the bit: a point's offset on each axis is at least the box's, and
+        // rounding keeps that order through the differences, squares and sums. When it reaches the cap, so does
+        // every point's, and the answer is the cap's, as the scan's would be (the points a lane runs on to past
+        // the slabs are beyond the cap already).
+        let gap = |q: f32, (lo, hi): (f32, f32)| {
+            let (below, above) = (lo - q, q - hi);
+            let g = if below > above { below } else { above };
+            if g > 0.0 { g } else { 0.0 }
+        };
+        let [bx, by, bz] = self.boxes[s];
+        let (gx, gy, gz) = (gap(qx, bx), gap(qy, by), gap(qz, bz));
+        if gx * gx + gy * gy + gz * gz >= self.cap2 {
+            return cap2;
+        }
+        let lanes = (to - from).div_ceil(LANES32) * LANES32;
         let mut best = [f32::INFINITY; LANES32];
         let range = from..from + lanes;
         for ((xs, ys), zs) in self.x[range.clone()]
