@@ -1174,6 +1174,26 @@ impl Cloud {
     }
 }
 
+/// The axis (0, 1 or 2) the points spread most on, the last of equals, and their least and greatest coordinate on
+/// it; coordinates that are NaN are passed over. What [`SortedCloud`] and [`CoarseCloud`] cut their points along.
+fn widest_axis<'a>(points: impl Iterator<Item = &'a Point3<f64>> + Clone) -> (usize, (f64, f64)) {
+    let range = |c: usize| {
+        points
+            .clone()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p[c]), hi.max(p[c]))
+            })
+    };
+    let ranges = [range(0), range(1), range(2)];
+    let axis = (0..3)
+        .max_by(|&a, &b| {
+            let (ra, rb) = (ranges[a].1 - ranges[a].0, ranges[b].1 - ranges[b].0);
+            ra.total_cmp(&rb)
+        })
+        .unwrap_or(0);
+    (axis, ranges[axis])
+}
+
 /// Points sorted along the axis they spread most on, for the ICP's nearest-point queries, which only ask for the
 /// nearest point within a cut-off: the points within it lie in the run of the sorted order whose coordinate on
 /// that axis is within the cut-off of the query's, found by bisection, and only that run (a fifth of the body
@@ -1197,18 +1217,7 @@ impl SortedCloud {
             .enumerate()
             .filter(|(_, p)| !(p.x.is_nan() || p.y.is_nan() || p.z.is_nan()))
             .collect();
-        let extent = |c: usize| {
-            let (lo, hi) = points
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, p)| {
-                    (lo.min(p[c]), hi.max(p[c]))
-                });
-            hi - lo
-        };
-        let spread = [extent(0), extent(1), extent(2)];
-        let axis = (0..3)
-            .max_by(|&a, &b| spread[a].total_cmp(&spread[b]))
-            .unwrap_or(0);
+        let (axis, _) = widest_axis(points.iter().map(|(_, p)| p));
         let mut order = points;
         order.sort_by(|a, b| a.1[axis].total_cmp(&b.1[axis]).then(a.0.cmp(&b.0)));
         SortedCloud {
@@ -1266,26 +1275,19 @@ struct CoarseCloud {
     cap2: f32,
 }
 
+/// The first and last of `slabs` slabs a [`CoarseCloud`] query scans, for its slab's index plus one `s` (0 for a
+/// query just before the first slab): its own slab and the two beside it, as far as they exist. The query and the
+/// boxes made for it must agree on these.
+fn scanned_slabs(s: usize, slabs: usize) -> (usize, usize) {
+    (s.saturating_sub(2), s.min(slabs - 1))
+}
+
 /// Slabs at most, whatever the spread of the points (a far ghost widens them instead).
 const MAX_SLABS: usize = 4096;
 
 impl CoarseCloud {
     fn new(points: &[Point3<f64>], cap: f64) -> CoarseCloud {
-        let extent = |c: usize| {
-            points
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                    (lo.min(p[c]), hi.max(p[c]))
-                })
-        };
-        let ranges = [extent(0), extent(1), extent(2)];
-        let axis = (0..3)
-            .max_by(|&a, &b| {
-                let (ra, rb) = (ranges[a].1 - ranges[a].0, ranges[b].1 - ranges[b].0);
-                ra.total_cmp(&rb)
-            })
-            .unwrap_or(0);
-        let (lo, hi) = ranges[axis];
+        let (axis, (lo, hi)) = widest_axis(points.iter());
         let (origin, span) = if lo.is_finite() && hi.is_finite() {
             (lo, hi - lo)
         } else {
@@ -1317,7 +1319,7 @@ impl CoarseCloud {
         // `f32::min` and `max` pass over a NaN coordinate, as the scan does (a NaN distance is never the least).
         let boxes = (0..slabs + 2)
             .map(|s| {
-                let (first, last) = (s.saturating_sub(2), s.min(slabs - 1));
+                let (first, last) = scanned_slabs(s, slabs);
                 let run = start[first]..start[last + 1];
                 [&x, &y, &z].map(|c| {
                     c[run.clone()]
@@ -1354,7 +1356,7 @@ impl CoarseCloud {
         // The slab's index plus one, so that slab -1 is 0; under 4098, so through `u32`, whose conversion is
         // the cheaper.
         let s = (v + 1.0) as u32 as usize;
-        let (first, last) = (s.saturating_sub(2), s.min(slabs - 1));
+        let (first, last) = scanned_slabs(s, slabs);
         let (from, to) = (self.start[first], self.start[last + 1]);
         if from >= to {
             return cap2;
