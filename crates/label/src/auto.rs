@@ -290,20 +290,16 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
             crate::swap_chains::swap_chains(model, &obs, &mut frag_names, sc);
         }
         if let Some(so) = &options.sporadic {
-            let before = frag_names.clone();
-            crate::sporadic::withdraw(&obs, &mut frag_names, model.len(), so);
-            // A name the input itself gave the fragment stays: a marker the lab labelled by hand in a few frames
-            // is on the subject, however rarely it is seen.
-            if linked.is_none() {
-                for (g, name) in frag_names.iter_mut().enumerate() {
-                    if name.is_none()
-                        && before[g].is_some()
-                        && prior_of_traj[frag_traj[g].0] == before[g]
-                    {
-                        *name = before[g];
-                    }
-                }
-            }
+            // The names the input itself gave the fragments stay (linked points have no input fragments).
+            let keep: Vec<bool> = match linked {
+                Some(_) => Vec::new(),
+                None => (0..frag_names.len())
+                    .map(|g| {
+                        frag_names[g].is_some() && prior_of_traj[frag_traj[g].0] == frag_names[g]
+                    })
+                    .collect(),
+            };
+            crate::sporadic::withdraw(&obs, &mut frag_names, &keep, model.len(), so);
         }
     }
     if !frag_names.is_empty() {

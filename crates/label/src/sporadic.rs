@@ -33,11 +33,14 @@ impl Default for SporadicOptions {
     }
 }
 
-/// Withdraws every sporadic name from the fragments holding it (`names` indexed by fragment id) and returns the
-/// withdrawn names (template marker indices).
+/// Withdraws every sporadic name from the fragments holding it (`names` indexed by fragment id), except from the
+/// fragments `keep` flags (a name the input itself gave a fragment: a marker the lab labelled by hand in a few
+/// frames is on the subject, however rarely it is seen), and returns the sporadic names (template marker
+/// indices).
 pub fn withdraw(
     obs: &Observations,
     names: &mut [Option<u32>],
+    keep: &[bool],
     markers: usize,
     opts: &SporadicOptions,
 ) -> Vec<u32> {
@@ -59,8 +62,8 @@ pub fn withdraw(
         .filter(|&i| total[i] > 0 && total[i] as f64 <= cap && longest[i] < opts.longest_frames)
         .map(|i| i as u32)
         .collect();
-    for name in names.iter_mut() {
-        if name.is_some_and(|i| sporadic.contains(&i)) {
+    for (g, name) in names.iter_mut().enumerate() {
+        if name.is_some_and(|i| sporadic.contains(&i)) && !keep.get(g).copied().unwrap_or(false) {
             *name = None;
         }
     }
@@ -105,9 +108,18 @@ mod tests {
             names.push(Some(3));
         }
         let obs = observations(1000, &spans);
-        let withdrawn = withdraw(&obs, &mut names, 4, &SporadicOptions::default());
+        let withdrawn = withdraw(&obs, &mut names, &[], 4, &SporadicOptions::default());
         assert_eq!(withdrawn, vec![1]);
         assert_eq!(&names[..4], &[Some(0), None, None, Some(2)]);
+        // A fragment flagged to keep its name keeps it, though the name is withdrawn from the others.
+        let mut names = vec![Some(0), Some(1), Some(1), Some(2)];
+        names.extend(std::iter::repeat_n(Some(3), 30));
+        let keep = [false, false, true];
+        assert_eq!(
+            withdraw(&obs, &mut names, &keep, 4, &SporadicOptions::default()),
+            vec![1]
+        );
+        assert_eq!(&names[..4], &[Some(0), None, Some(1), Some(2)]);
         // 150 frames of marker 3 are 15 % of the trial: it is kept, though every fragment is short.
         assert!(names[4..].iter().all(|&n| n == Some(3)));
     }
@@ -117,7 +129,7 @@ mod tests {
         // Five frames, every marker seen in all of them: short fragments, but the whole trial.
         let obs = observations(5, &[0..5, 0..5, 0..5]);
         let mut names = vec![Some(0), Some(1), Some(2)];
-        assert!(withdraw(&obs, &mut names, 3, &SporadicOptions::default()).is_empty());
+        assert!(withdraw(&obs, &mut names, &[], 3, &SporadicOptions::default()).is_empty());
         assert_eq!(names, vec![Some(0), Some(1), Some(2)]);
     }
 }
