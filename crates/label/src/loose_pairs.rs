@@ -58,8 +58,7 @@ pub fn drop_loose_pairs(
         if d.len() < opts.min_frames.max(2) {
             return None;
         }
-        d.sort_by(f64::total_cmp);
-        let (lo, mid, hi) = (d[d.len() / 10], d[d.len() / 2], d[d.len() * 9 / 10]);
+        let (lo, mid, hi) = deciles(&mut d);
         let tol = tol.unwrap_or(8.0 + 0.06 * mid);
         Some(hi - lo <= opts.spread * tol)
     };
@@ -111,12 +110,44 @@ pub fn drop_loose_pairs(
     Some((refined, dropped))
 }
 
+/// The values at the 10th, 50th and 90th percentile positions (`len / 10`, `len / 2`, `len * 9 / 10`) of `d` sorted,
+/// by three selections instead of a sort, at about a third of its cost. `d` is left partly ordered; not empty.
+fn deciles(d: &mut [f64]) -> (f64, f64, f64) {
+    let len = d.len();
+    let (below, &mut mid, above) = d.select_nth_unstable_by(len / 2, f64::total_cmp);
+    let lo = if len / 10 < len / 2 {
+        *below.select_nth_unstable_by(len / 10, f64::total_cmp).1
+    } else {
+        mid
+    };
+    let hi = if len * 9 / 10 > len / 2 {
+        *above
+            .select_nth_unstable_by(len * 9 / 10 - len / 2 - 1, f64::total_cmp)
+            .1
+    } else {
+        mid
+    };
+    (lo, mid, hi)
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use crate::boot::RigidPair;
     use nalgebra::Point3;
+
+    #[test]
+    fn the_deciles_are_those_of_the_sorted_distances() {
+        // Every length from one up, with repeated values, against the sort they replace.
+        for len in 1..60usize {
+            let mut d: Vec<f64> = (0..len).map(|i| ((i * 37) % 23) as f64 * 1.5).collect();
+            let mut sorted = d.clone();
+            sorted.sort_by(f64::total_cmp);
+            let want = (sorted[len / 10], sorted[len / 2], sorted[len * 9 / 10]);
+            assert_eq!(deciles(&mut d), want, "{len} distances");
+        }
+    }
 
     #[test]
     fn a_pair_that_swings_is_dropped_and_a_rigid_one_kept() {
