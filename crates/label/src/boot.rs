@@ -552,6 +552,7 @@ pub fn articulate(
     }
     const CAP: f64 = 30.0;
     let mut is_near: Vec<bool> = Vec::new();
+    let mut own_spacing: Option<Vec<f64>> = None;
     // The segment fits below ask for nearest points thousands of times per call: over lane-wise clouds.
     let free_cloud = SortedCloud::new(free.iter().map(|&j| points[j]));
     let mut near_cloud = Cloud::new([]);
@@ -671,7 +672,12 @@ pub fn articulate(
                     }
                 }
                 None => {
-                    let dist = |p: usize, q: usize| (points[q] - points[p]).norm();
+                    // The scan asks for each pair's distance many times over (every r for every fitting (p, q)),
+                    // and for the same pairs in every segment: the frame's distances are taken once per call, the
+                    // first time a segment scans, the same roots as before.
+                    let d = own_spacing.get_or_insert_with(|| pairwise_distances(points));
+                    let m = points.len();
+                    let dist = |p: usize, q: usize| d[p * m + q];
                     for &p in &near {
                         for &q in &near {
                             if p == q || (dist(p, q) - dab).abs() > anchor_tol(dab) {
@@ -753,18 +759,25 @@ pub struct Spacing {
     placed: Vec<Vec<OnceCell<Option<Isometry3<f64>>>>>,
 }
 
+/// Every pair's distance `(points[b] - points[a]).norm()`, row-major `m × m`, zero on the diagonal.
+fn pairwise_distances(points: &[Point3<f64>]) -> Vec<f64> {
+    let m = points.len();
+    let mut d = vec![0.0; m * m];
+    for a in 0..m {
+        for b in a + 1..m {
+            // Negating a difference is exact and squares drop the sign: one root serves both orders.
+            let v = (points[b] - points[a]).norm();
+            d[a * m + b] = v;
+            d[b * m + a] = v;
+        }
+    }
+    d
+}
+
 impl Spacing {
     pub fn new(model: &BodyModel, points: &[Point3<f64>]) -> Spacing {
         let m = points.len();
-        let mut d = vec![0.0; m * m];
-        for a in 0..m {
-            for b in a + 1..m {
-                // Negating a difference is exact and squares drop the sign: one root serves both orders.
-                let v = (points[b] - points[a]).norm();
-                d[a * m + b] = v;
-                d[b * m + a] = v;
-            }
-        }
+        let d = pairwise_distances(points);
         let segments = model.segments.len();
         let mut triples = vec![Vec::new(); segments];
         // The r fitting side ac from the current p.
