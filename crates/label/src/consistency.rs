@@ -286,6 +286,8 @@ struct Pair {
     mid: f64,
     half: f64,
     spread: f64,
+    /// Whether `sd` is finite: a pair graded on the calibration's spread rather than on its bounds.
+    graded: bool,
 }
 
 /// A pair check in a template from motion scores nothing beyond this many standard deviations of the pair's
@@ -404,6 +406,7 @@ pub fn improve(
                             mid: 0.0,
                             half: 0.0,
                             spread: f64::NAN,
+                            graded: false,
                         }
                     })
                     .collect();
@@ -425,6 +428,7 @@ pub fn improve(
                         mid: 0.0,
                         half: 0.0,
                         spread: f64::NAN,
+                        graded: false,
                     }
                 })
                 .collect()
@@ -475,6 +479,7 @@ pub fn improve(
         p.mid = 0.5 * (p.lo + p.hi);
         p.half = (0.5 * (p.hi - p.lo)).max(1e-9);
         p.spread = SPREAD_SDS * p.sd + SPREAD_MM;
+        p.graded = p.sd.is_finite();
     }
     let tetra = if opts.chirality > 0.0 {
         tetrahedra(model)
@@ -519,17 +524,29 @@ pub fn improve(
     // names nearly as well as their own: the hand of recording.tsv has a middle fingertip 66 ± 1.5 mm from its
     // middle phalanx, 70 mm from the ring finger's, both well inside bounds widened by 5 mm + 10 %. A standing
     // template's bounds are one pose plus a tolerance: there every distance inside them counts in full.
-    let grade = if model.dynamic { 1.0 } else { 0.0 };
-    let pair_score_with = |p: &Pair, d: f64, sharp: bool| -> f64 {
-        let excess = (p.lo - d).max(d - p.hi);
-        if excess <= 0.0 {
-            let t = if sharp && p.sd.is_finite() {
+    //
+    // The check is written for the fewest instructions per pair (it is made hundreds of thousands of times a
+    // trial) with the same value to the bit as `excess = (lo - d).max(d - hi)`, `excess <= 0` inside, and
+    // `w·(1 − grade·t²)` with grade 1 in a template from motion and 0 in a standing one: lo − d ≤ 0 exactly when
+    // d ≥ lo (a difference of floats is zero only when they are equal), so inside is d within [lo, hi]; outside,
+    // one of the two is positive, and the larger is what the NaN-aware maximum gives (a NaN distance falls
+    // outside both ways and scores −3w both ways); 1·t is t, and 1 − 0·t² is 1 for the finite t of a distance
+    // within the bounds.
+    let dynamic = model.dynamic;
+    let pair_score_with = move |p: &Pair, d: f64, sharp: bool| -> f64 {
+        if (d >= p.lo) & (d <= p.hi) {
+            if !dynamic {
+                return p.weight;
+            }
+            let t = if sharp && p.graded {
                 ((d - p.mean) / p.spread).clamp(-1.0, 1.0)
             } else {
                 (d - p.mid) / p.half
             };
-            p.weight * (1.0 - grade * t * t)
+            p.weight * (1.0 - t * t)
         } else {
+            let (below, above) = (p.lo - d, d - p.hi);
+            let excess = if below > above { below } else { above };
             -p.weight * (1.0 + excess / p.slack).min(3.0)
         }
     };
