@@ -464,10 +464,25 @@ pub fn improve(
                         d.push((obs.points[a.obs()] - obs.points[b.obs()]).norm());
                     }
                 }
+                // Whether the median (the entry at d.len() / 2 in `f64::total_cmp`'s order) is within the
+                // tolerance, told by counting instead of selecting: the distances within it are one run of that
+                // order (|x − mean| as rounded only grows away from the mean), those outside below it come
+                // before the run and those above after it, so the median is in the run exactly when fewer than
+                // half + 1 are below and fewer than the rest are above.
                 let trusted = d.len() >= TRUST_SAMPLES && {
                     let mid = d.len() / 2;
-                    let m = *d.select_nth_unstable_by(mid, f64::total_cmp).1;
-                    (m - p.mean).abs() <= p.sd + TRUST_MM
+                    let (mut below, mut above) = (0, 0);
+                    for &x in &d {
+                        if (x - p.mean).abs() <= p.sd + TRUST_MM {
+                            continue;
+                        }
+                        if x.total_cmp(&p.mean).is_lt() {
+                            below += 1;
+                        } else {
+                            above += 1;
+                        }
+                    }
+                    below <= mid && mid < d.len() - above
                 };
                 if !trusted {
                     p.sd = f64::NAN;
