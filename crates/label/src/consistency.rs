@@ -360,6 +360,27 @@ fn best_first(list: &mut Vec<(f64, usize)>, keep: usize) {
     list.sort_unstable_by(by_score);
 }
 
+/// Whether the median of `d` (the entry at d.len() / 2 in `f64::total_cmp`'s order) is within one standard
+/// deviation `sd` plus [`TRUST_MM`] of `mean`, told by counting instead of selecting: the distances within it are
+/// one run of that order (|x − mean| as rounded only grows away from the mean), those outside below it come before
+/// the run and those above after it, so the median is in the run exactly when at most half are below and fewer
+/// than the rest above. A selection was 2,400 instructions a pair, once per pair of the template.
+fn median_near(d: &[f64], mean: f64, sd: f64) -> bool {
+    let mid = d.len() / 2;
+    let (mut below, mut above) = (0, 0);
+    for &x in d {
+        if (x - mean).abs() <= sd + TRUST_MM {
+            continue;
+        }
+        if x.total_cmp(&mean).is_lt() {
+            below += 1;
+        } else {
+            above += 1;
+        }
+    }
+    below <= mid && mid < d.len() - above
+}
+
 /// Improves the fragment names in place (see the module docs). Returns how many moves were made.
 pub fn improve(
     model: &BodyModel,
@@ -464,26 +485,7 @@ pub fn improve(
                         d.push((obs.points[a.obs()] - obs.points[b.obs()]).norm());
                     }
                 }
-                // Whether the median (the entry at d.len() / 2 in `f64::total_cmp`'s order) is within the
-                // tolerance, told by counting instead of selecting: the distances within it are one run of that
-                // order (|x − mean| as rounded only grows away from the mean), those outside below it come
-                // before the run and those above after it, so the median is in the run exactly when fewer than
-                // half + 1 are below and fewer than the rest are above.
-                let trusted = d.len() >= TRUST_SAMPLES && {
-                    let mid = d.len() / 2;
-                    let (mut below, mut above) = (0, 0);
-                    for &x in &d {
-                        if (x - p.mean).abs() <= p.sd + TRUST_MM {
-                            continue;
-                        }
-                        if x.total_cmp(&p.mean).is_lt() {
-                            below += 1;
-                        } else {
-                            above += 1;
-                        }
-                    }
-                    below <= mid && mid < d.len() - above
-                };
+                let trusted = d.len() >= TRUST_SAMPLES && median_near(&d, p.mean, p.sd);
                 if !trusted {
                     p.sd = f64::NAN;
                 }
@@ -1281,6 +1283,43 @@ mod tests {
             o.start.push(o.points.len());
         }
         o
+    }
+
+    #[test]
+    fn median_near_decides_as_the_selected_median() {
+        // Samples with repeats, both zeros, infinities and a NaN, around a mean, against the median selected.
+        let mut seed: u64 = 11;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as usize
+        };
+        let values = [
+            0.0,
+            -0.0,
+            88.0,
+            93.0,
+            94.999,
+            95.0,
+            100.0,
+            105.0,
+            105.001,
+            120.0,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for len in 1..40 {
+            for _ in 0..20 {
+                let d: Vec<f64> = (0..len).map(|_| values[next() % values.len()]).collect();
+                for (mean, sd) in [(100.0, 0.0), (100.0, 1e-9), (90.0, 3.0), (0.0, 0.5)] {
+                    let mut sorted = d.clone();
+                    let m = *sorted.select_nth_unstable_by(len / 2, f64::total_cmp).1;
+                    let expected = (m - mean).abs() <= sd + TRUST_MM;
+                    assert_eq!(median_near(&d, mean, sd), expected, "{d:?} {mean} {sd}");
+                }
+            }
+        }
     }
 
     #[test]
