@@ -350,14 +350,41 @@ struct Kept {
 
 /// Keeps the `keep` highest scores of `list`, highest first, ties in name order: what a stable sort by score,
 /// highest first, then cutting to `keep` makes of a list in name order, since (score, name) orders the entries
-/// wholly. Picking the few first is cheaper than sorting the whole list, once per fragment visited.
+/// wholly. The few best are kept in order at the front as the list is read, each entry compared with the worst of
+/// them by `f64::total_cmp`'s order as an integer key: cheaper than a selection and a sort of what it picked, for
+/// the 2 or 8 kept of some 40 names, once per fragment visited and per chain.
 fn best_first(list: &mut Vec<(f64, usize)>, keep: usize) {
-    let by_score = |x: &(f64, usize), y: &(f64, usize)| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1));
-    if list.len() > keep {
-        list.select_nth_unstable_by(keep, by_score);
-        list.truncate(keep);
+    let key = |x: f64| {
+        let b = x.to_bits() as i64;
+        b ^ ((((b >> 63) as u64) >> 1) as i64)
+    };
+    // Whether (key k, name i) goes before (key l, name j).
+    let before = |k: i64, i: usize, l: i64, j: usize| k > l || (k == l && i < j);
+    // list[..kept] holds the best of list[..x], in order, and `worst` the key and name of the last of them once
+    // they are `keep`; x ≥ kept, so the entry read is never overwritten before it is.
+    let mut kept = 0;
+    let mut worst = (i64::MIN, 0);
+    for x in 0..list.len() {
+        let e = list[x];
+        let k = key(e.0);
+        if kept == keep {
+            if keep == 0 || !before(k, e.1, worst.0, worst.1) {
+                continue;
+            }
+            kept -= 1;
+        }
+        let mut at = kept;
+        while at > 0 && before(k, e.1, key(list[at - 1].0), list[at - 1].1) {
+            list[at] = list[at - 1];
+            at -= 1;
+        }
+        list[at] = e;
+        kept += 1;
+        if kept == keep {
+            worst = (key(list[kept - 1].0), list[kept - 1].1);
+        }
     }
-    list.sort_unstable_by(by_score);
+    list.truncate(kept);
 }
 
 /// Whether the median of `d` (the entry at d.len() / 2 in `f64::total_cmp`'s order) is within one standard
@@ -1283,6 +1310,45 @@ mod tests {
             o.start.push(o.points.len());
         }
         o
+    }
+
+    #[test]
+    fn best_first_keeps_what_a_full_sort_keeps() {
+        // Lists in name order with ties, both zeros, infinities and NaNs, against a stable sort and a cut.
+        let mut seed: u64 = 7;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as usize
+        };
+        let values = [
+            -3.0,
+            -0.0,
+            0.0,
+            0.5,
+            0.5,
+            1.25,
+            2.0,
+            -1.0,
+            f64::INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ];
+        let bits = |l: &[(f64, usize)]| l.iter().map(|x| (x.0.to_bits(), x.1)).collect::<Vec<_>>();
+        for len in 0..50 {
+            for keep in [0, 1, 2, 3, 8, 60] {
+                let list: Vec<(f64, usize)> = (0..len)
+                    .map(|i| (values[next() % values.len()], i))
+                    .collect();
+                let mut expected = list.clone();
+                expected.sort_by(|x, y| y.0.total_cmp(&x.0));
+                expected.truncate(keep);
+                let mut got = list;
+                best_first(&mut got, keep);
+                assert_eq!(bits(&got), bits(&expected), "len {len}, keep {keep}");
+            }
+        }
     }
 
     #[test]
