@@ -834,7 +834,12 @@ pub fn improve(
     // stamp does. Scattered reads of `holder`, the points and the fragment ids, a root and the grading per check
     // were half of the whole search on the tennis serve.
     let mut kept: Vec<Kept> = vec![Kept::default(); nf];
-    let mut kept_terms: Vec<(f64, u32)> = Vec::new();
+    // Room for the terms of every fragment named now, once each (a term per pair and one per frame's orientation
+    // checks): grown from empty, the arena was copied over a dozen times a trial, 2 M instructions of 40 M.
+    let room: usize = (0..nf)
+        .filter_map(|g| Some(samples[g].len() * (near[names[g]? as usize].len() + 1)))
+        .sum();
+    let mut kept_terms: Vec<(f64, u32)> = Vec::with_capacity(room.min(KEPT_TERMS));
     let mut kept_against: Vec<u32> = Vec::new();
     let mut epoch: u32 = 1;
     // The fragments already in the list being made: `seen[x] == fills` (a lookup per check instead of a scan).
