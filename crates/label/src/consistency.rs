@@ -94,7 +94,7 @@ const NONE: Held = Held {
 };
 
 /// An orientation check of marker `i`: two markers rigidly tied to it (`a`, `b`) and a far marker `c` well off
-/// their plane, with the signed volume of (i, a, b, c) in the reference pose. Pair distances are the same for a
+/// their plane, with what the signed volume of (i, a, b, c) in the reference pose says. Pair distances are the same for a
 /// marker set and its mirror image (left and right markers of a symmetric cluster swapped); the side of the
 /// triangle's plane a far marker is on is not.
 #[derive(Debug, Clone)]
@@ -102,7 +102,10 @@ struct Tetrahedron {
     a: usize,
     b: usize,
     c: usize,
-    volume: f64,
+    /// The least volume that says anything (a quarter of the reference's, in size) and the reference's sign, worked
+    /// out once with the operations `agrees` made per check.
+    least: f64,
+    positive: bool,
 }
 
 impl Tetrahedron {
@@ -116,7 +119,7 @@ impl Tetrahedron {
         c: &nalgebra::Point3<f64>,
     ) -> Option<bool> {
         let v = (a - p).dot(&(b - p).cross(&(c - p)));
-        (v.abs() >= 0.25 * self.volume.abs()).then_some((v > 0.0) == (self.volume > 0.0))
+        (v.abs() >= self.least).then_some((v > 0.0) == self.positive)
     }
 }
 
@@ -193,13 +196,15 @@ fn tetrahedra(model: &BodyModel) -> Vec<Vec<Tetrahedron>> {
                         }
                         let elevation = ec.dot(&unit).abs() / d;
                         if elevation >= 0.57 && steady(i, c) && steady(a, c) && steady(b, c) {
+                            let volume = ea.dot(&eb.cross(&ec));
                             found.push((
                                 elevation,
                                 Tetrahedron {
                                     a,
                                     b,
                                     c,
-                                    volume: ea.dot(&eb.cross(&ec)),
+                                    least: 0.25 * volume.abs(),
+                                    positive: volume > 0.0,
                                 },
                             ));
                         }
@@ -532,6 +537,8 @@ pub fn improve(
     };
     // Orientation checks of marker i at p in frame f: +w for each of its tetrahedra whose volume has the
     // reference's sign, -2w for each whose sign is flipped (a mirror image); near-flat ones say nothing.
+    // (Its two values worked out once: this is asked for tens of thousands of times a trial.)
+    let (agree, flip) = (opts.chirality, -2.0 * opts.chirality);
     let chiral = |holder: &[Held], f: usize, p: &nalgebra::Point3<f64>, i: usize| -> (f64, f64) {
         let (mut s, mut top) = (0.0, 0.0);
         for t in &tetra[i] {
@@ -551,12 +558,8 @@ pub fn improve(
             ) else {
                 continue;
             };
-            top += opts.chirality;
-            s += if agrees {
-                opts.chirality
-            } else {
-                -2.0 * opts.chirality
-            };
+            top += agree;
+            s += if agrees { agree } else { flip };
         }
         (s, top)
     };
