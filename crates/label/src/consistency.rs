@@ -334,6 +334,30 @@ impl Default for QuickRows {
     }
 }
 
+/// Each fragment's stamps, bumped when a move writes `holder` in a frame the fragment's scores read: `first` for its
+/// first sample's frame (the one-frame quick score), `four` for the frames of its four-frame quick scores, `all` for
+/// all its samples' frames (its checks before and after a move). A move writes `holder` only in the frames of the
+/// fragments it renames; a fragment whose span meets one of them but whose read frames are not among theirs keeps
+/// its scores, which are still exact.
+#[derive(Debug)]
+struct Stamps {
+    first: Vec<u32>,
+    four: Vec<u32>,
+    all: Vec<u32>,
+}
+
+impl Stamps {
+    /// The stamp of fragment g's quick scores on `frames` of its samples: any other count than 1 and 4 reads
+    /// frames among all the samples'.
+    fn quick(&self, g: usize, frames: usize) -> u32 {
+        match frames {
+            1 => self.first[g],
+            4 => self.four[g],
+            _ => self.all[g],
+        }
+    }
+}
+
 /// Most moves whose scores after are kept (see `after_kept` in [`improve`]), after which they are all dropped and
 /// made again as needed; the scores are the same either way.
 const KEPT_MOVES: usize = 1 << 16;
@@ -693,7 +717,7 @@ pub fn improve(
     };
     // The score from the picked frame `from.0` on, added to the sums `from.1` and `from.2` of the frames before it.
     let quick_raw = |holder: &[Held],
-                     stamp: &[u32],
+                     stamp: &Stamps,
                      g: usize,
                      i: usize,
                      frames: usize,
@@ -706,7 +730,7 @@ pub fn improve(
         // The one-frame and the four-frame scores' rows kept apart: a visit asks for both in turn.
         let mut rows = rows[usize::from(frames == 1)].borrow_mut();
         let (done, mut s, mut top) = from;
-        let fresh = (rows.fragment, rows.frames, rows.stamp) != (g, frames, stamp[g]);
+        let fresh = (rows.fragment, rows.frames, rows.stamp) != (g, frames, stamp.quick(g, frames));
         if fresh && !sharp {
             // The score on the bounds is asked for one name per visit, g's own, and decides whether the visit
             // goes on: its few distances are taken as they are needed (the same norms), and the rows are made
@@ -729,7 +753,7 @@ pub fn improve(
             return (s, top);
         }
         if fresh {
-            fill_rows(holder, g, frames, stamp[g], &mut rows);
+            fill_rows(holder, g, frames, stamp.quick(g, frames), &mut rows);
         }
         for x in done..rows.picked {
             let (f, k) = list[skip + x * step];
@@ -746,19 +770,24 @@ pub fn improve(
         (s, top)
     };
     // The quick scores asked for again and again (each fragment's for every name at each visit, a holder's for
-    // every name in each chain), kept until a move changes a holder in the fragment's span: a quick score reads
-    // `holder` only in frames of g's samples, inside g's span, and a move writes it only inside the spans of the
-    // fragments it renames, so an entry of a fragment whose span meets none of them is still exact. An entry is
-    // valid while its stamp equals its fragment's (`quick_stamp`), which a move bumps; the three uses are
-    // (1 frame, sharp), (4, sharp) and (4, on the bounds).
-    let mut quick_stamp: Vec<u32> = vec![1; nf];
+    // every name in each chain), kept until a move writes `holder` in a frame they read: a quick score reads it
+    // only in the frames of g's picked samples, and a move writes it only in the frames of the fragments it
+    // renames, so an entry none of whose frames are theirs is still exact. An entry is valid while its stamp
+    // equals its fragment's for the frames it reads (`stamps`), which a move bumps when it writes one of them.
+    // (Bumped for any move of a fragment whose span met g's, a tenth of the scores were made again for nothing.)
+    // The three uses are (1 frame, sharp), (4, sharp) and (4, on the bounds).
+    let mut stamps = Stamps {
+        first: vec![1; nf],
+        four: vec![1; nf],
+        all: vec![1; nf],
+    };
     // 24 bytes an entry: a very long raw capture (tens of thousands of ghost fragments) goes without the cache
     // rather than take hundreds of megabytes; the scores are the same either way.
     let cached = 3 * nf * n <= QUICK_CACHE_ENTRIES;
     let quick_cache: Vec<std::cell::Cell<(u32, f64, f64)>> =
         vec![std::cell::Cell::new((0, 0.0, 0.0)); if cached { 3 * nf * n } else { 0 }];
     let quick_at = |holder: &[Held],
-                    stamp: &[u32],
+                    stamp: &Stamps,
                     g: usize,
                     i: usize,
                     frames: usize,
@@ -775,7 +804,8 @@ pub fn improve(
         }
         let entry = &quick_cache[(variant * nf + g) * n + i];
         let (st, s, top) = entry.get();
-        if st == stamp[g] {
+        let now = stamp.quick(g, frames);
+        if st == now {
             return (s, top);
         }
         // The one-frame score reads the first sample, and so does the four-frame one when the remainder leaves it
@@ -785,21 +815,22 @@ pub fn improve(
         let mut from = (0, 0.0, 0.0);
         if variant == 1 && !samples[g].is_empty() && quick_step(g, 4).0 == 0 {
             let (st, s, top) = quick_cache[g * n + i].get();
-            if st == stamp[g] {
+            if st == stamp.first[g] {
                 from = (1, s, top);
             }
         }
         let (s, top) = quick_raw(holder, stamp, g, i, frames, sharp, from);
-        entry.set((stamp[g], s, top));
+        entry.set((now, s, top));
         (s, top)
     };
-    let quick =
-        |holder: &[Held], stamp: &[u32], g: usize, i: usize| quick_at(holder, stamp, g, i, 4, true);
+    let quick = |holder: &[Held], stamp: &Stamps, g: usize, i: usize| {
+        quick_at(holder, stamp, g, i, 4, true)
+    };
     // The one-frame quick scores of g as every name but `skip`, in name order, into `out`: `quick_at(.., 1, true)`
     // for each, in one loop over the one frame's row rather than a call and a look at the rows per name (the
     // same terms from the same zeros, so the same scores).
     let quick_one_frame = |holder: &[Held],
-                           stamp: &[u32],
+                           stamp: &Stamps,
                            g: usize,
                            skip: Option<u32>,
                            out: &mut Vec<(f64, usize)>| {
@@ -807,7 +838,7 @@ pub fn improve(
         for i in (0..n).filter(|&i| Some(i as u32) != skip) {
             let entry = quick_cache.get(g * n + i);
             if let Some((st, s, _)) = entry.map(std::cell::Cell::get)
-                && st == stamp[g]
+                && st == stamp.first[g]
             {
                 out.push((s, i));
                 continue;
@@ -815,14 +846,14 @@ pub fn improve(
             let (s, top) = match samples[g].first() {
                 None => (0.0, 0.0),
                 Some(&(f, k)) => {
-                    if (rows.fragment, rows.frames, rows.stamp) != (g, 1, stamp[g]) {
-                        fill_rows(holder, g, 1, stamp[g], &mut rows);
+                    if (rows.fragment, rows.frames, rows.stamp) != (g, 1, stamp.first[g]) {
+                        fill_rows(holder, g, 1, stamp.first[g], &mut rows);
                     }
                     add_frame(holder, &rows.dist[..n], f, k, i, true, (0.0, 0.0))
                 }
             };
             if let Some(e) = entry {
-                e.set((stamp[g], s, top));
+                e.set((stamp.first[g], s, top));
             }
             out.push((s, i));
         }
@@ -852,7 +883,7 @@ pub fn improve(
                             names: &[Option<u32>],
                             set: &[usize],
                             member: &[bool],
-                            stamp: &[u32]|
+                            stamp: &Stamps|
      -> f64 {
         let mut total = 0.0;
         for &c in set {
@@ -860,7 +891,7 @@ pub fn improve(
                 continue;
             };
             let e = kept[c];
-            let s = if e.epoch == epoch && e.stamp == stamp[c] {
+            let s = if e.epoch == epoch && e.stamp == stamp.all[c] {
                 let halved = kept_against[e.against.0..e.against.1]
                     .iter()
                     .any(|&x| member[x as usize]);
@@ -917,7 +948,7 @@ pub fn improve(
                     kept_terms.push((v, u32::MAX));
                 }
                 kept[c] = Kept {
-                    stamp: stamp[c],
+                    stamp: stamp.all[c],
                     epoch,
                     terms: (start, kept_terms.len()),
                     against: (from, kept_against.len()),
@@ -964,6 +995,9 @@ pub fn improve(
         .map(|l| (l.first().map_or(0, |x| x.0), l.last().map_or(0, |x| x.0)))
         .collect();
     // Fragments worth a visit: all at first, then those sharing frames with a fragment that changed.
+    // (`written[f] == mark`: frame f was written by the last move.)
+    let mut written: Vec<u32> = vec![0; frames];
+    let mut mark: u32 = 0;
     let mut visit = vec![true; nf];
     let mut changed: Vec<usize> = Vec::new();
     // Scratch of `consider`, kept across calls: the moved fragments, their names before, and their flags.
@@ -972,8 +1006,8 @@ pub fn improve(
     // Each fragment's part of `local` after a move (and its stamp then), by the move's fragments and names in id
     // order: the same move is scored at the visit of each fragment in it (a mirror move of a whole segment, over
     // the fragments of most of the trial, once for each of them). A fragment's part reads its name, the move's
-    // membership and `holder` in its own frames only; there the state after the move is the state before it
-    // (the same while the fragment's stamp is, as for its quick scores) with the move's renames written in, so
+    // membership and `holder` in its samples' frames only; there the state after the move is the state before it
+    // (the same while the fragment's `all` stamp is) with the move's renames written in, so
     // with the same move and the same stamp it is the same number, and summed again in the move's order `local`
     // is the same to the bit.
     let mut after_kept: std::collections::HashMap<Move, Vec<(u32, Option<f64>)>> =
@@ -994,17 +1028,17 @@ pub fn improve(
             // calibration's spread: under it even right names score well under their checks' full weight, and
             // searching every fragment again costs a third more time for nothing (seeds 1-3 the same or better).
             if let Some(i) = a {
-                let (s, top) = quick_at(&holder, &quick_stamp, g, i as usize, 4, false);
+                let (s, top) = quick_at(&holder, &stamps, g, i as usize, 4, false);
                 if top > 0.0 && s >= 0.9 * top {
                     continue;
                 }
             }
             // Candidate names: the best few by the quick score, among the best by one frame's.
             quick_scores.clear();
-            quick_one_frame(&holder, &quick_stamp, g, a, &mut quick_scores);
+            quick_one_frame(&holder, &stamps, g, a, &mut quick_scores);
             best_first(&mut quick_scores, 2 * opts.candidates);
             for q in quick_scores.iter_mut() {
-                q.0 = quick(&holder, &quick_stamp, g, q.1).0;
+                q.0 = quick(&holder, &stamps, g, q.1).0;
             }
             quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
             let mut best: Option<(f64, Move)> = None;
@@ -1014,7 +1048,7 @@ pub fn improve(
                 for &c in set.iter() {
                     member[c] = true;
                 }
-                let before = before_score(holder, names, &set, &member, &quick_stamp);
+                let before = before_score(holder, names, &set, &member, &stamps);
                 // A move that only takes names away (g's own un-naming) leaves its fragments nothing to score:
                 // `local` would add no term to its 0.0, so it is not made and undone over their whole lives.
                 let after = if change.iter().all(|c| c.1.is_none()) {
@@ -1041,9 +1075,8 @@ pub fn improve(
                         }
                     };
                     let known = if keep { after_kept.get(&sorted) } else { None };
-                    let still = |x: usize| {
-                        known.is_some_and(|parts| parts[x].0 == quick_stamp[sorted[x].0])
-                    };
+                    let still =
+                        |x: usize| known.is_some_and(|parts| parts[x].0 == stamps.all[sorted[x].0]);
                     parts.clear();
                     if let Some(kept) = known
                         && (0..sorted.len()).all(still)
@@ -1063,7 +1096,7 @@ pub fn improve(
                                 Some(kept) if still(x) => kept[x].1,
                                 _ => local_one(holder, names, c, &member),
                             };
-                            parts.push((quick_stamp[c], part));
+                            parts.push((stamps.all[c], part));
                         }
                         for &(c, _) in old.iter() {
                             set_name(holder, names, c, None);
@@ -1171,7 +1204,7 @@ pub fn improve(
                         .unwrap_or(&holders[0]);
                     let mut own: Vec<(f64, usize)> = (0..n)
                         .filter(|&c| c != b && Some(c as u32) != a)
-                        .map(|c| (quick(&holder, &quick_stamp, longest, c).0, c))
+                        .map(|c| (quick(&holder, &stamps, longest, c).0, c))
                         .filter(|x| x.0 > 0.0)
                         .collect();
                     best_first(&mut own, 2);
@@ -1202,7 +1235,7 @@ pub fn improve(
                                     .chain(
                                         (0..n)
                                             .filter(|&d| d != b && d != c)
-                                            .map(|d| (quick(&holder, &quick_stamp, o, d).0, d))
+                                            .map(|d| (quick(&holder, &stamps, o, d).0, d))
                                             .filter(|x| x.0 > 0.0)
                                             .max_by(|x, y| x.0.total_cmp(&y.0))
                                             .map(|x| x.1),
@@ -1222,7 +1255,7 @@ pub fn improve(
                     let mut next: Vec<usize> = a.map(|x| x as usize).into_iter().collect();
                     let mut own: Vec<(f64, usize)> = (0..n)
                         .filter(|&c| c != b && Some(c as u32) != a && Some(c as u32) != names[h])
-                        .map(|c| (quick(&holder, &quick_stamp, h, c).0, c))
+                        .map(|c| (quick(&holder, &stamps, h, c).0, c))
                         .filter(|x| x.0 > 0.0)
                         .collect();
                     best_first(&mut own, 2);
@@ -1250,7 +1283,7 @@ pub fn improve(
                             let best_free = (0..n)
                                 .filter(|&d| d != b && d != c && Some(d as u32) != names[o])
                                 .filter(|&d| freed(d))
-                                .map(|d| (quick(&holder, &quick_stamp, o, d).0, d))
+                                .map(|d| (quick(&holder, &stamps, o, d).0, d))
                                 .filter(|x| x.0 > 0.0)
                                 .max_by(|x, y| x.0.total_cmp(&y.0));
                             if let Some((_, d)) = best_free {
@@ -1272,12 +1305,32 @@ pub fn improve(
                 }
                 changed.extend(change.iter().map(|c| c.0));
                 moved += 1;
-                for (x, st) in quick_stamp.iter_mut().enumerate() {
-                    if change
+                // The frames the move wrote, then the stamps of each fragment reading one of them (only a fragment
+                // whose span meets a renamed one's can).
+                mark += 1;
+                for &(c, _) in &change {
+                    for &(f, _) in &frag_obs[c] {
+                        written[f] = mark;
+                    }
+                }
+                let hit = |&(f, _): &(usize, usize)| written[f] == mark;
+                for x in 0..nf {
+                    if !change
                         .iter()
                         .any(|&(c, _)| span[c].0 <= span[x].1 && span[x].0 <= span[c].1)
                     {
-                        *st += 1;
+                        continue;
+                    }
+                    let list = &samples[x];
+                    if list.first().is_some_and(hit) {
+                        stamps.first[x] += 1;
+                    }
+                    let (skip, step) = four[x];
+                    if list.iter().skip(skip).step_by(step).any(hit) {
+                        stamps.four[x] += 1;
+                    }
+                    if list.iter().any(hit) {
+                        stamps.all[x] += 1;
                     }
                 }
             }
