@@ -157,7 +157,10 @@ pub fn swap_chains(
     }
     // Whether fragment g as marker i fails a check against the holder of any marker: whether its error with no
     // marker skipped ([`Checked::score`]) is above 0.0 (every error added is at least 1, and nothing else is
-    // added), stopping at the first failure.
+    // added), stopping at the first failure. A check fails when its excess (lo − d).max(d − hi) is above 0.0,
+    // that is when d < lo or d > hi (a difference of floats is positive exactly when the first is the larger),
+    // which two comparisons tell without the NaN-aware maximum (the bounds are finite: `neighbour_pairs` keeps a
+    // pair with a finite lower bound and a middle under 450 mm); a NaN distance fails neither way.
     let fails = |holder: &[usize], g: usize, i: usize| -> bool {
         samples[g].iter().any(|&(f, k)| {
             let p = obs.points[k];
@@ -165,7 +168,7 @@ pub fn swap_chains(
                 let h = holder[f * n + c.other];
                 h != NONE && {
                     let d = (p - obs.points[h]).norm();
-                    (c.lo - d).max(d - c.hi) > 0.0
+                    d < c.lo || d > c.hi
                 }
             })
         })
@@ -193,10 +196,13 @@ pub fn swap_chains(
                     continue;
                 }
                 let d = (p - obs.points[h]).norm();
-                let excess = (c.lo - d).max(d - c.hi);
                 out.made += 1;
                 with.1 += 1;
-                if excess > 0.0 {
+                // The excess (lo − d).max(d − hi) is above 0.0 exactly when d < lo or d > hi (see `fails`), and
+                // then it is the larger of the two differences, the one above 0.0.
+                if d < c.lo || d > c.hi {
+                    let (below, above) = (c.lo - d, d - c.hi);
+                    let excess = if below > above { below } else { above };
                     out.failed
                         .push((c.other, (1.0 + excess / c.slack).min(4.0)));
                 }
