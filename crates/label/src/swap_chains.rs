@@ -12,8 +12,6 @@
 
 use crate::boot::BodyModel;
 use crate::tracking::Observations;
-use std::collections::HashMap;
-use std::collections::hash_map::Entry;
 
 /// Options of [`swap_chains`].
 #[derive(Debug, Clone, PartialEq)]
@@ -210,7 +208,9 @@ pub fn swap_chains(
         }
         out
     };
-    let mut kept: HashMap<(usize, usize), Checked> = HashMap::new();
+    // By fragment, then by marker: a fragment is checked under a few names only (its own and its partners'), found
+    // by a short scan where hashing the pair cost more.
+    let mut kept: Vec<Vec<(usize, Checked)>> = (0..nf).map(|_| Vec::new()).collect();
     let mut stamp: Vec<u32> = vec![0; nf];
     let mut swapped = 0;
     let mut in_chain = vec![false; nf];
@@ -246,7 +246,10 @@ pub fn swap_chains(
                 // Every chain of fragments holding a or b, grown from each fragment not yet in a chain.
                 let mut pool: Vec<usize> = held_by[a].iter().chain(&held_by[b]).copied().collect();
                 pool.sort_by_key(|&g| span[g].0);
-                in_chain.iter_mut().for_each(|x| *x = false);
+                // Only the pool's fragments are ever flagged: clearing them is clearing all.
+                for &g in &pool {
+                    in_chain[g] = false;
+                }
                 for (at, &seed) in pool.iter().enumerate() {
                     if in_chain[seed] {
                         continue;
@@ -289,15 +292,20 @@ pub fn swap_chains(
                     let mut errors = |swapped: bool| {
                         roles.iter().fold((0.0, 0usize), |(e, m), &(g, i, j)| {
                             let (i, j) = if swapped { (j, i) } else { (i, j) };
-                            let kept = match kept.entry((g, i)) {
-                                Entry::Occupied(o) if o.get().stamp == stamp[g] => o.into_mut(),
-                                Entry::Occupied(o) => {
-                                    let x = o.into_mut();
-                                    *x = checked(&holder, g, i, stamp[g]);
-                                    x
+                            let list = &mut kept[g];
+                            let at = match list.iter().position(|x| x.0 == i) {
+                                Some(at) => {
+                                    if list[at].1.stamp != stamp[g] {
+                                        list[at].1 = checked(&holder, g, i, stamp[g]);
+                                    }
+                                    at
                                 }
-                                Entry::Vacant(v) => v.insert(checked(&holder, g, i, stamp[g])),
+                                None => {
+                                    list.push((i, checked(&holder, g, i, stamp[g])));
+                                    list.len() - 1
+                                }
                             };
+                            let kept = &list[at].1;
                             let (s, k) = kept.score(j);
                             (e + s, m + k)
                         })
