@@ -40,8 +40,9 @@ impl Default for SwapChainOptions {
     }
 }
 
-/// No observation.
-const NONE: usize = usize::MAX;
+/// No observation. (`holder` keeps observation indices as u32, as the fragment ids are: half the memory to set
+/// up and to read; 2³² observations would be 96 GB of points.)
+const NONE: u32 = u32::MAX;
 
 /// One checked pair: the other marker and the distance bounds (millimetres) with the slack a distance outside
 /// them is measured in (as [`crate::consistency`] measures it).
@@ -149,7 +150,7 @@ pub fn swap_chains(
         if let Some(i) = name.map(|i| i as usize) {
             held_by[i].push(g);
             for &(f, k) in &frag_obs[g] {
-                holder[f * n + i] = k;
+                holder[f * n + i] = k as u32;
             }
         }
     }
@@ -159,13 +160,13 @@ pub fn swap_chains(
     // that is when d < lo or d > hi (a difference of floats is positive exactly when the first is the larger),
     // which two comparisons tell without the NaN-aware maximum (the bounds are finite: `neighbour_pairs` keeps a
     // pair with a finite lower bound and a middle under 450 mm); a NaN distance fails neither way.
-    let fails = |holder: &[usize], g: usize, i: usize| -> bool {
+    let fails = |holder: &[u32], g: usize, i: usize| -> bool {
         samples[g].iter().any(|&(f, k)| {
             let p = obs.points[k];
             checks[i].iter().any(|c| {
                 let h = holder[f * n + c.other];
                 h != NONE && {
-                    let d = (p - obs.points[h]).norm();
+                    let d = (p - obs.points[h as usize]).norm();
                     d < c.lo || d > c.hi
                 }
             })
@@ -179,7 +180,7 @@ pub fn swap_chains(
     // in each. A swap writes `holder` only in its fragments' frames and bumps the stamp of every fragment sharing
     // frames with one of them; the checks read it only in g's frames, so an entry whose stamp is its fragment's
     // still holds.
-    let checked = |holder: &[usize], g: usize, i: usize, stamp: u32| -> Checked {
+    let checked = |holder: &[u32], g: usize, i: usize, stamp: u32| -> Checked {
         let mut out = Checked {
             stamp,
             failed: Vec::new(),
@@ -193,7 +194,7 @@ pub fn swap_chains(
                 if h == NONE {
                     continue;
                 }
-                let d = (p - obs.points[h]).norm();
+                let d = (p - obs.points[h as usize]).norm();
                 out.made += 1;
                 with.1 += 1;
                 // The excess (lo − d).max(d − hi) is above 0.0 exactly when d < lo or d > hi (see `fails`), and
@@ -334,8 +335,8 @@ pub fn swap_chains(
                         moved.push(g);
                         names[g] = Some(j as u32);
                         for &(f, k) in &frag_obs[g] {
-                            holder[f * n + j] = k;
-                            if holder[f * n + i] == k {
+                            holder[f * n + j] = k as u32;
+                            if holder[f * n + i] == k as u32 {
                                 holder[f * n + i] = NONE;
                             }
                         }
