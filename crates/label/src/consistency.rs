@@ -295,6 +295,59 @@ struct Pair {
     graded: bool,
 }
 
+impl Pair {
+    /// The check's score at distance `d` (see `pair_score_with` in [`improve`]): in a template from motion
+    /// (`DYNAMIC`) graded on the calibration's spread when `SHARP` and the pair has one, else on its bounds.
+    ///
+    /// It is written for the fewest instructions per pair (it is made hundreds of thousands of times a trial) with
+    /// the same value to the bit as `excess = (lo - d).max(d - hi)`, `excess <= 0` inside, and `w·(1 − grade·t²)`
+    /// with grade 1 in a template from motion and 0 in a standing one: lo − d ≤ 0 exactly when d ≥ lo (a
+    /// difference of floats is zero only when they are equal), so inside is d within [lo, hi]; outside, one of the
+    /// two is positive, and the larger is what the NaN-aware maximum gives (a NaN distance falls outside both ways
+    /// and scores −3w both ways); 1·t is t, and 1 − 0·t² is 1 for the finite t of a distance within the bounds.
+    /// The bounds are finite (`neighbour_pairs` keeps pairs with a finite lower bound and a middle under 450 mm; a
+    /// standing template's are a mean ± a tolerance). The template's kind and the grading are constants of each
+    /// loop that calls this, not tests per pair.
+    #[inline(always)]
+    fn score<const DYNAMIC: bool, const SHARP: bool>(&self, d: f64) -> f64 {
+        if (d >= self.lo) & (d <= self.hi) {
+            if !DYNAMIC {
+                return self.weight;
+            }
+            let t = if SHARP && self.graded {
+                ((d - self.mean) / self.spread).clamp(-1.0, 1.0)
+            } else {
+                (d - self.mid) / self.half
+            };
+            self.weight * (1.0 - t * t)
+        } else {
+            let (below, above) = (self.lo - d, d - self.hi);
+            let excess = if below > above { below } else { above };
+            -self.weight * (1.0 + excess / self.slack).min(3.0)
+        }
+    }
+}
+
+/// The sums `(s, top)` with the checks `near` of one frame added on, one by one, `dist` holding the distance to
+/// each marker's holder (−1 for none): `top` only on the bounds (not `SHARP`), the one score whose best is read.
+fn frame_pairs<const DYNAMIC: bool, const SHARP: bool>(
+    near: &[Pair],
+    dist: &[f64],
+    (mut s, mut top): (f64, f64),
+) -> (f64, f64) {
+    for pair in near {
+        let d = dist[pair.other];
+        if d < 0.0 {
+            continue;
+        }
+        s += pair.score::<DYNAMIC, SHARP>(d);
+        if !SHARP {
+            top += pair.weight;
+        }
+    }
+    (s, top)
+}
+
 /// A pair check in a template from motion scores nothing beyond this many standard deviations of the pair's
 /// calibrated distance, plus [`SPREAD_MM`] for a template from another session (markers put back a few millimetres
 /// off). 2 and 5 mm: from 2–3 and 2–12 mm, the best mean over seeds 1–3 of `swarmlabel eval` soma + yaw and so3.
@@ -595,30 +648,13 @@ pub fn improve(
     // names nearly as well as their own: the hand of recording.tsv has a middle fingertip 66 ± 1.5 mm from its
     // middle phalanx, 70 mm from the ring finger's, both well inside bounds widened by 5 mm + 10 %. A standing
     // template's bounds are one pose plus a tolerance: there every distance inside them counts in full.
-    //
-    // The check is written for the fewest instructions per pair (it is made hundreds of thousands of times a
-    // trial) with the same value to the bit as `excess = (lo - d).max(d - hi)`, `excess <= 0` inside, and
-    // `w·(1 − grade·t²)` with grade 1 in a template from motion and 0 in a standing one: lo − d ≤ 0 exactly when
-    // d ≥ lo (a difference of floats is zero only when they are equal), so inside is d within [lo, hi]; outside,
-    // one of the two is positive, and the larger is what the NaN-aware maximum gives (a NaN distance falls
-    // outside both ways and scores −3w both ways); 1·t is t, and 1 − 0·t² is 1 for the finite t of a distance
-    // within the bounds.
+    // (The check itself is `Pair::score`.)
     let dynamic = model.dynamic;
     let pair_score_with = move |p: &Pair, d: f64, sharp: bool| -> f64 {
-        if (d >= p.lo) & (d <= p.hi) {
-            if !dynamic {
-                return p.weight;
-            }
-            let t = if sharp && p.graded {
-                ((d - p.mean) / p.spread).clamp(-1.0, 1.0)
-            } else {
-                (d - p.mid) / p.half
-            };
-            p.weight * (1.0 - t * t)
-        } else {
-            let (below, above) = (p.lo - d, d - p.hi);
-            let excess = if below > above { below } else { above };
-            -p.weight * (1.0 + excess / p.slack).min(3.0)
+        match (dynamic, sharp) {
+            (true, true) => p.score::<true, true>(d),
+            (true, false) => p.score::<true, false>(d),
+            (false, _) => p.score::<false, false>(d),
         }
     };
     let pair_score = |p: &Pair, d: f64| pair_score_with(p, d, true);
@@ -649,7 +685,8 @@ pub fn improve(
             Some(s)
         };
     // A quick score of fragment g as marker i at a few frames, against the current holders, and the best it
-    // could be (every pair checked passing).
+    // could be (every pair checked passing): worked out on the bounds only (`sharp` false), the one score whose
+    // best is read; the sharp scores leave it at 0.
     //
     // The scores are asked for many names of one fragment in a row (every name at each visit, every name of a
     // holder in a chain), and each name's pairs measure g's point against the same holders: the distances from g's
@@ -695,7 +732,8 @@ pub fn improve(
         }
     };
     // The sums `(s, top)` with marker i's checks at frame f (observation k, distances `dist` to each marker's
-    // holder) added on, one by one.
+    // holder) added on, one by one (`top` on the bounds only), in a loop made for the template's kind and the
+    // grading: tested per pair, they were a sixth of its instructions.
     let add_frame = |holder: &[Held],
                      dist: &[f64],
                      f: usize,
@@ -704,16 +742,14 @@ pub fn improve(
                      sharp: bool,
                      (mut s, mut top): (f64, f64)|
      -> (f64, f64) {
-        for pair in &near[i] {
-            let d = dist[pair.other];
-            if d < 0.0 {
-                continue;
-            }
-            s += pair_score_with(pair, d, sharp);
-            top += pair.weight;
-        }
+        (s, top) = match (dynamic, sharp) {
+            (true, true) => frame_pairs::<true, true>(&near[i], dist, (s, top)),
+            (true, false) => frame_pairs::<true, false>(&near[i], dist, (s, top)),
+            (false, true) => frame_pairs::<false, true>(&near[i], dist, (s, top)),
+            (false, false) => frame_pairs::<false, false>(&near[i], dist, (s, top)),
+        };
         let (cs, ct) = chiral(holder, f, &obs.points[k], i);
-        (s + cs, top + ct)
+        (s + cs, if sharp { top } else { top + ct })
     };
     // The score from the picked frame `from.0` on, added to the sums `from.1` and `from.2` of the frames before it.
     let quick_raw = |holder: &[Held],
