@@ -297,7 +297,7 @@ struct Pair {
 
 impl Pair {
     /// The check's score at distance `d` (see `pair_score_with` in [`improve`]): in a template from motion
-    /// (`DYNAMIC`) graded on the calibration's spread when `SHARP` and the pair has one, else on its bounds.
+    /// (`dynamic`) graded on the calibration's spread when `sharp` and the pair has one, else on its bounds.
     ///
     /// It is written for the fewest instructions per pair (it is made hundreds of thousands of times a trial) with
     /// the same value to the bit as `excess = (lo - d).max(d - hi)`, `excess <= 0` inside, and `w·(1 − grade·t²)`
@@ -306,15 +306,15 @@ impl Pair {
     /// two is positive, and the larger is what the NaN-aware maximum gives (a NaN distance falls outside both ways
     /// and scores −3w both ways); 1·t is t, and 1 − 0·t² is 1 for the finite t of a distance within the bounds.
     /// The bounds are finite (`neighbour_pairs` keeps pairs with a finite lower bound and a middle under 450 mm; a
-    /// standing template's are a mean ± a tolerance). The template's kind and the grading are constants of each
-    /// loop that calls this, not tests per pair.
+    /// standing template's are a mean ± a tolerance). Inlined always: the loop of the quick scores passes the
+    /// template's kind and the grading as constants, which take their tests out of it.
     #[inline(always)]
-    fn score<const DYNAMIC: bool, const SHARP: bool>(&self, d: f64) -> f64 {
+    fn score(&self, d: f64, dynamic: bool, sharp: bool) -> f64 {
         if (d >= self.lo) & (d <= self.hi) {
-            if !DYNAMIC {
+            if !dynamic {
                 return self.weight;
             }
-            let t = if SHARP && self.graded {
+            let t = if sharp && self.graded {
                 ((d - self.mean) / self.spread).clamp(-1.0, 1.0)
             } else {
                 (d - self.mid) / self.half
@@ -340,7 +340,7 @@ fn frame_pairs<const DYNAMIC: bool, const SHARP: bool>(
         if d < 0.0 {
             continue;
         }
-        s += pair.score::<DYNAMIC, SHARP>(d);
+        s += pair.score(d, DYNAMIC, SHARP);
         if !SHARP {
             top += pair.weight;
         }
@@ -650,13 +650,8 @@ pub fn improve(
     // template's bounds are one pose plus a tolerance: there every distance inside them counts in full.
     // (The check itself is `Pair::score`.)
     let dynamic = model.dynamic;
-    let pair_score_with = move |p: &Pair, d: f64, sharp: bool| -> f64 {
-        match (dynamic, sharp) {
-            (true, true) => p.score::<true, true>(d),
-            (true, false) => p.score::<true, false>(d),
-            (false, _) => p.score::<false, false>(d),
-        }
-    };
+    let pair_score_with =
+        move |p: &Pair, d: f64, sharp: bool| -> f64 { p.score(d, dynamic, sharp) };
     let pair_score = |p: &Pair, d: f64| pair_score_with(p, d, true);
     // The score of a move's fragments (`local`) under the current `holder`/`names` is the sum, in the move's order,
     // of each named one's part times its sample weight; pairs inside the move count half from each side. This is
