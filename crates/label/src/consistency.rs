@@ -1016,6 +1016,32 @@ pub fn improve(
             }
         }
     };
+    // Fragment g renamed `to` in one pass over its life: its slot under its old name cleared where it still holds
+    // it, then its slot under the new one written, frame by frame. A move's fragments renamed one after another so
+    // end where `set_name` over them all twice (every old name cleared, then every new one written) ends, since a
+    // move names no marker twice in a frame, nor did the state before it: a slot a fragment of the move held
+    // before is written by that one fragment only (and a clear takes only a slot its own fragment still holds),
+    // and a slot one of them holds after is written by that one only; every other slot is cleared by the
+    // fragment that held it before, or left. The same holds back again, from the state after to the one before.
+    // Half the passes over the move's lives, each scored move done and undone.
+    let rename = |holder: &mut [Held], names: &mut [Option<u32>], g: usize, to: Option<u32>| {
+        let from = names[g].map(|i| i as usize);
+        let to_i = to.map(|i| i as usize);
+        for &(f, k) in &frag_obs[g] {
+            if let Some(i) = from
+                && holder[f * n + i].obs() == k
+            {
+                holder[f * n + i] = NONE;
+            }
+            if let Some(j) = to_i {
+                holder[f * n + j] = Held {
+                    obs: k as u32,
+                    frag: g as u32,
+                };
+            }
+        }
+        names[g] = to;
+    };
     let mirrors = mirror_images(model);
     let mut order: Vec<usize> = (0..nf).filter(|&g| !frag_obs[g].is_empty()).collect();
     order.sort_by(|&a, &b| frag_obs[b].len().cmp(&frag_obs[a].len()).then(a.cmp(&b)));
@@ -1116,11 +1142,8 @@ pub fn improve(
                     } else {
                         old.clear();
                         old.extend(set.iter().map(|&c| (c, names[c])));
-                        for &(c, _) in &change {
-                            set_name(holder, names, c, None);
-                        }
                         for &(c, to) in &change {
-                            set_name(holder, names, c, to);
+                            rename(holder, names, c, to);
                         }
                         for (x, &(c, _)) in sorted.iter().enumerate() {
                             let part = match known {
@@ -1129,11 +1152,8 @@ pub fn improve(
                             };
                             parts.push((stamps.all[c], part));
                         }
-                        for &(c, _) in old.iter() {
-                            set_name(holder, names, c, None);
-                        }
                         for &(c, to) in old.iter() {
-                            set_name(holder, names, c, to);
+                            rename(holder, names, c, to);
                         }
                         if keep {
                             if after_kept.len() >= KEPT_MOVES {
