@@ -433,38 +433,44 @@ struct Kept {
 /// Keeps the `keep` highest scores of `list`, highest first, ties in name order: what a stable sort by score,
 /// highest first, then cutting to `keep` makes of a list in name order, since (score, name) orders the entries
 /// wholly. The few best are kept in order at the front as the list is read, each entry compared with the worst of
-/// them by `f64::total_cmp`'s order as an integer key: cheaper than a selection and a sort of what it picked, for
-/// the 2 or 8 kept of some 40 names, once per fragment visited and per chain.
+/// them (as numbers, and by `f64::total_cmp`'s order as an integer key when that does not tell): cheaper than a
+/// selection and a sort of what it picked, for the 2 or 8 kept of some 40 names, once per fragment visited and
+/// per chain.
 fn best_first(list: &mut Vec<(f64, usize)>, keep: usize) {
     let key = |x: f64| {
         let b = x.to_bits() as i64;
         b ^ ((((b >> 63) as u64) >> 1) as i64)
     };
-    // Whether (key k, name i) goes before (key l, name j).
-    let before = |k: i64, i: usize, l: i64, j: usize| k > l || (k == l && i < j);
-    // list[..kept] holds the best of list[..x], in order, and `worst` the key and name of the last of them once
-    // they are `keep`; x ≥ kept, so the entry read is never overwritten before it is.
+    // Whether x goes before y: a score above or below another as a number is so in the total order too; equal
+    // ones (both zeros among them) and NaNs are told by the key, then by name.
+    let before = |x: (f64, usize), y: (f64, usize)| {
+        if x.0 > y.0 {
+            true
+        } else if x.0 < y.0 {
+            false
+        } else {
+            let (k, l) = (key(x.0), key(y.0));
+            k > l || (k == l && x.1 < y.1)
+        }
+    };
+    // list[..kept] holds the best of list[..x], in order; x ≥ kept, so the entry read is never overwritten before
+    // it is.
     let mut kept = 0;
-    let mut worst = (i64::MIN, 0);
     for x in 0..list.len() {
         let e = list[x];
-        let k = key(e.0);
         if kept == keep {
-            if keep == 0 || !before(k, e.1, worst.0, worst.1) {
+            if keep == 0 || !before(e, list[keep - 1]) {
                 continue;
             }
             kept -= 1;
         }
         let mut at = kept;
-        while at > 0 && before(k, e.1, key(list[at - 1].0), list[at - 1].1) {
+        while at > 0 && before(e, list[at - 1]) {
             list[at] = list[at - 1];
             at -= 1;
         }
         list[at] = e;
         kept += 1;
-        if kept == keep {
-            worst = (key(list[kept - 1].0), list[kept - 1].1);
-        }
     }
     list.truncate(kept);
 }
