@@ -348,6 +348,32 @@ fn frame_pairs<const DYNAMIC: bool, const SHARP: bool>(
     (s, top)
 }
 
+/// The sharp checks `near` of fragment `c` at point `p` against the holders `row` of one frame, each term given to
+/// `each` with the fragment it is made against, in `near`'s order; none against no holder or against `c` itself.
+/// (For the checks before and after a move: the frame's row taken once and the template's kind a constant of the
+/// loop, not an index and a test per pair.)
+#[inline(always)]
+fn held_pairs<const DYNAMIC: bool>(
+    near: &[Pair],
+    row: &[Held],
+    points: &[nalgebra::Point3<f64>],
+    p: &nalgebra::Point3<f64>,
+    c: usize,
+    mut each: impl FnMut(f64, usize),
+) {
+    for pair in near {
+        let h = row[pair.other];
+        if h.is_none() {
+            continue;
+        }
+        let fh = h.frag();
+        if fh == c {
+            continue;
+        }
+        each(pair.score((p - points[h.obs()]).norm(), DYNAMIC, true), fh);
+    }
+}
+
 /// A pair check in a template from motion scores nothing beyond this many standard deviations of the pair's
 /// calibrated distance, plus [`SPREAD_MM`] for a template from another session (markers put back a few millimetres
 /// off). 2 and 5 mm: from 2–3 and 2–12 mm, the best mean over seeds 1–3 of `swarmlabel eval` soma + yaw and so3.
@@ -658,7 +684,6 @@ pub fn improve(
     let dynamic = model.dynamic;
     let pair_score_with =
         move |p: &Pair, d: f64, sharp: bool| -> f64 { p.score(d, dynamic, sharp) };
-    let pair_score = |p: &Pair, d: f64| pair_score_with(p, d, true);
     // The score of a move's fragments (`local`) under the current `holder`/`names` is the sum, in the move's order,
     // of each named one's part times its sample weight; pairs inside the move count half from each side. This is
     // one fragment's part, `None` for a fragment with no name; `member` flags the move's fragments (a lookup per
@@ -669,17 +694,12 @@ pub fn improve(
             let mut s = 0.0;
             for &(f, k) in &samples[c] {
                 let p = obs.points[k];
-                for pair in &near[i] {
-                    let h = holder[f * n + pair.other];
-                    if h.is_none() {
-                        continue;
-                    }
-                    let fh = h.frag();
-                    if fh == c {
-                        continue;
-                    }
-                    let v = pair_score(pair, (p - obs.points[h.obs()]).norm());
-                    s += if member[fh] { 0.5 * v } else { v };
+                let row = &holder[f * n..(f + 1) * n];
+                let add = |v: f64, fh: usize| s += if member[fh] { 0.5 * v } else { v };
+                if dynamic {
+                    held_pairs::<true>(&near[i], row, &obs.points, &p, c, add);
+                } else {
+                    held_pairs::<false>(&near[i], row, &obs.points, &p, c, add);
                 }
                 s += chiral(holder, f, &p, i).0;
             }
@@ -961,16 +981,8 @@ pub fn improve(
                 let (mut s, mut alone) = (0.0, 0.0);
                 for &(f, k) in &samples[c] {
                     let p = obs.points[k];
-                    for pair in &near[i] {
-                        let h = holder[f * n + pair.other];
-                        if h.is_none() {
-                            continue;
-                        }
-                        let fh = h.frag();
-                        if fh == c {
-                            continue;
-                        }
-                        let v = pair_score(pair, (p - obs.points[h.obs()]).norm());
+                    let row = &holder[f * n..(f + 1) * n];
+                    let add = |v: f64, fh: usize| {
                         s += if member[fh] { 0.5 * v } else { v };
                         alone += v;
                         kept_terms.push((v, fh as u32));
@@ -978,6 +990,11 @@ pub fn improve(
                             seen[fh] = fills;
                             kept_against.push(fh as u32);
                         }
+                    };
+                    if dynamic {
+                        held_pairs::<true>(&near[i], row, &obs.points, &p, c, add);
+                    } else {
+                        held_pairs::<false>(&near[i], row, &obs.points, &p, c, add);
                     }
                     let v = chiral(holder, f, &p, i).0;
                     s += v;
