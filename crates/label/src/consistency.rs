@@ -437,6 +437,46 @@ impl Stamps {
     }
 }
 
+/// The hasher of the moves whose scores after are kept (see `after_kept` in [`improve`]): a multiply and a rotate
+/// per integer of the move, where the default's SipHash, made to withstand chosen keys, took a hundred
+/// instructions a fragment. The map is only looked into, so what it hashes to changes no result.
+#[derive(Debug, Default)]
+struct MoveHasher(u64);
+
+impl MoveHasher {
+    fn add(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+impl std::hash::Hasher for MoveHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.add(u64::from(b));
+        }
+    }
+
+    fn write_u32(&mut self, x: u32) {
+        self.add(u64::from(x));
+    }
+
+    fn write_u64(&mut self, x: u64) {
+        self.add(x);
+    }
+
+    fn write_usize(&mut self, x: usize) {
+        self.add(x as u64);
+    }
+
+    fn write_isize(&mut self, x: isize) {
+        self.add(x as u64);
+    }
+}
+
 /// Most moves whose scores after are kept (see `after_kept` in [`improve`]), after which they are all dropped and
 /// made again as needed; the scores are the same either way.
 const KEPT_MOVES: usize = 1 << 16;
@@ -1090,8 +1130,11 @@ pub fn improve(
     // (the same while the fragment's `all` stamp is) with the move's renames written in, so
     // with the same move and the same stamp it is the same number, and summed again in the move's order `local`
     // is the same to the bit.
-    let mut after_kept: std::collections::HashMap<Move, Vec<(u32, Option<f64>)>> =
-        std::collections::HashMap::new();
+    let mut after_kept: std::collections::HashMap<
+        Move,
+        Vec<(u32, Option<f64>)>,
+        std::hash::BuildHasherDefault<MoveHasher>,
+    > = std::collections::HashMap::default();
     let mut parts: Vec<(u32, Option<f64>)> = Vec::new();
     let mut sorted: Move = Vec::new();
     // The fragments found so far in the stretch of a mirror move (a lookup per frame and name instead of a scan).
