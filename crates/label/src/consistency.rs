@@ -494,6 +494,10 @@ struct Kept {
     terms: (usize, usize),
     against: (usize, usize),
     alone: f64,
+    /// The last two sums with some terms halved: which of the fragments `against` are in the move (bit j for the
+    /// j-th, 0 for none kept) and the sum then. The sum reads no more than that (every term is against one of
+    /// them or none), and the moves of one visit have the same few of them in again and again.
+    halves: [(u64, f64); 2],
 }
 
 /// Keeps the `keep` highest scores of `list`, highest first, ties in name order: what a stable sort by score,
@@ -989,10 +993,24 @@ pub fn improve(
             };
             let e = kept[c];
             let s = if e.epoch == epoch && e.stamp == stamp.all[c] {
-                let halved = kept_against[e.against.0..e.against.1]
-                    .iter()
-                    .any(|&x| member[x as usize]);
-                if halved {
+                let against = &kept_against[e.against.0..e.against.1];
+                // Which of them are in the move, as bits when they are 64 at most.
+                let mask = (against.len() <= 64).then(|| {
+                    against
+                        .iter()
+                        .enumerate()
+                        .fold(0u64, |m, (j, &x)| m | (u64::from(member[x as usize]) << j))
+                });
+                let halved = match mask {
+                    Some(m) => m != 0,
+                    None => against.iter().any(|&x| member[x as usize]),
+                };
+                if !halved {
+                    e.alone
+                } else if let Some(&(_, s)) = mask.and_then(|m| e.halves.iter().find(|h| h.0 == m))
+                {
+                    s
+                } else {
                     let mut s = 0.0;
                     for &(v, fh) in &kept_terms[e.terms.0..e.terms.1] {
                         s += if fh != u32::MAX && member[fh as usize] {
@@ -1001,9 +1019,10 @@ pub fn improve(
                             v
                         };
                     }
+                    if let Some(m) = mask {
+                        kept[c].halves = [(m, s), e.halves[0]];
+                    }
                     s
-                } else {
-                    e.alone
                 }
             } else {
                 // `local_one`'s loop, keeping its terms on the way.
@@ -1047,6 +1066,7 @@ pub fn improve(
                     terms: (start, kept_terms.len()),
                     against: (from, kept_against.len()),
                     alone,
+                    halves: [(0, 0.0); 2],
                 };
                 s
             };
