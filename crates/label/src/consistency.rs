@@ -477,6 +477,13 @@ impl std::hash::Hasher for MoveHasher {
     }
 }
 
+/// Each fragment's part after a move, with its stamp then, by the move (see `after_kept` in [`improve`]).
+type AfterKept = std::collections::HashMap<
+    Move,
+    Vec<(u32, Option<f64>)>,
+    std::hash::BuildHasherDefault<MoveHasher>,
+>;
+
 /// Most moves whose scores after are kept (see `after_kept` in [`improve`]), after which they are all dropped and
 /// made again as needed; the scores are the same either way.
 const KEPT_MOVES: usize = 1 << 16;
@@ -1150,11 +1157,7 @@ pub fn improve(
     // (the same while the fragment's `all` stamp is) with the move's renames written in, so
     // with the same move and the same stamp it is the same number, and summed again in the move's order `local`
     // is the same to the bit.
-    let mut after_kept: std::collections::HashMap<
-        Move,
-        Vec<(u32, Option<f64>)>,
-        std::hash::BuildHasherDefault<MoveHasher>,
-    > = std::collections::HashMap::default();
+    let mut after_kept: AfterKept = AfterKept::default();
     let mut parts: Vec<(u32, Option<f64>)> = Vec::new();
     let mut sorted: Move = Vec::new();
     // The fragments found so far in the stretch of a mirror move (a lookup per frame and name instead of a scan).
