@@ -293,6 +293,8 @@ struct Pair {
     spread: f64,
     /// Whether `sd` is finite: a pair graded on the calibration's spread rather than on its bounds.
     graded: bool,
+    /// −weight, what a failing check is scaled by (a negation is exact: the same bits as negating per check).
+    neg_weight: f64,
 }
 
 impl Pair {
@@ -323,7 +325,7 @@ impl Pair {
         } else {
             let (below, above) = (self.lo - d, d - self.hi);
             let excess = if below > above { below } else { above };
-            -self.weight * (1.0 + excess / self.slack).min(3.0)
+            self.neg_weight * (1.0 + excess / self.slack).min(3.0)
         }
     }
 }
@@ -620,6 +622,7 @@ pub fn improve(
                             half: 0.0,
                             spread: f64::NAN,
                             graded: false,
+                            neg_weight: 0.0,
                         }
                     })
                     .collect();
@@ -642,6 +645,7 @@ pub fn improve(
                         half: 0.0,
                         spread: f64::NAN,
                         graded: false,
+                        neg_weight: 0.0,
                     }
                 })
                 .collect()
@@ -689,6 +693,7 @@ pub fn improve(
         p.half = (0.5 * (p.hi - p.lo)).max(1e-9);
         p.spread = SPREAD_SDS * p.sd + SPREAD_MM;
         p.graded = p.sd.is_finite();
+        p.neg_weight = -p.weight;
     }
     let tetra = if opts.chirality > 0.0 {
         tetrahedra(model)
