@@ -668,20 +668,33 @@ pub fn improve(
     // distances sit off the calibrated mean, and grading them sharply turns noise into evidence.
     if model.dynamic {
         let step = (frames / 100).max(1);
-        let mut d: Vec<f64> = Vec::new();
+        // The sampled distances of each pair, taken once for both of its directions (`taken[i * n + k]`, a range
+        // of `arena`): b − a is a − b negated, which squares to the same bits, in the same frames.
+        let mut arena: Vec<f64> = Vec::new();
+        let mut taken: Vec<Option<(usize, usize)>> = vec![None; n * n];
         for i in 0..n {
             for p in near[i].iter_mut() {
                 if !p.sd.is_finite() {
                     continue;
                 }
-                d.clear();
-                for f in (0..frames).step_by(step) {
-                    let (a, b) = (holder[f * n + i], holder[f * n + p.other]);
-                    if !a.is_none() && !b.is_none() {
-                        d.push((obs.points[a.obs()] - obs.points[b.obs()]).norm());
+                let k = p.other;
+                let (from, to) = match taken[i * n + k] {
+                    Some(r) => r,
+                    None => {
+                        let from = arena.len();
+                        for f in (0..frames).step_by(step) {
+                            let (a, b) = (holder[f * n + i], holder[f * n + k]);
+                            if !a.is_none() && !b.is_none() {
+                                arena.push((obs.points[a.obs()] - obs.points[b.obs()]).norm());
+                            }
+                        }
+                        taken[i * n + k] = Some((from, arena.len()));
+                        taken[k * n + i] = Some((from, arena.len()));
+                        (from, arena.len())
                     }
-                }
-                let trusted = d.len() >= TRUST_SAMPLES && median_near(&d, p.mean, p.sd);
+                };
+                let d = &arena[from..to];
+                let trusted = d.len() >= TRUST_SAMPLES && median_near(d, p.mean, p.sd);
                 if !trusted {
                     p.sd = f64::NAN;
                 }
