@@ -94,7 +94,7 @@ const NONE: Held = Held {
 };
 
 /// An orientation check of marker `i`: two markers rigidly tied to it (`a`, `b`) and a far marker `c` well off
-/// their plane, with the signed volume of (i, a, b, c) in the reference pose. Pair distances are the same for a
+/// their plane, with what the signed volume of (i, a, b, c) in the reference pose says. Pair distances are the same for a
 /// marker set and its mirror image (left and right markers of a symmetric cluster swapped); the side of the
 /// triangle's plane a far marker is on is not.
 #[derive(Debug, Clone)]
@@ -102,7 +102,10 @@ struct Tetrahedron {
     a: usize,
     b: usize,
     c: usize,
-    volume: f64,
+    /// The least volume that says anything (a quarter of the reference's, in size) and the reference's sign, worked
+    /// out once with the operations `agrees` made per check.
+    least: f64,
+    positive: bool,
 }
 
 impl Tetrahedron {
@@ -116,7 +119,7 @@ impl Tetrahedron {
         c: &nalgebra::Point3<f64>,
     ) -> Option<bool> {
         let v = (a - p).dot(&(b - p).cross(&(c - p)));
-        (v.abs() >= 0.25 * self.volume.abs()).then_some((v > 0.0) == (self.volume > 0.0))
+        (v.abs() >= self.least).then_some((v > 0.0) == self.positive)
     }
 }
 
@@ -193,13 +196,15 @@ fn tetrahedra(model: &BodyModel) -> Vec<Vec<Tetrahedron>> {
                         }
                         let elevation = ec.dot(&unit).abs() / d;
                         if elevation >= 0.57 && steady(i, c) && steady(a, c) && steady(b, c) {
+                            let volume = ea.dot(&eb.cross(&ec));
                             found.push((
                                 elevation,
                                 Tetrahedron {
                                     a,
                                     b,
                                     c,
-                                    volume: ea.dot(&eb.cross(&ec)),
+                                    least: 0.25 * volume.abs(),
+                                    positive: volume > 0.0,
                                 },
                             ));
                         }
@@ -286,6 +291,89 @@ struct Pair {
     mid: f64,
     half: f64,
     spread: f64,
+    /// Whether `sd` is finite: a pair graded on the calibration's spread rather than on its bounds.
+    graded: bool,
+    /// −weight, what a failing check is scaled by (a negation is exact: the same bits as negating per check).
+    neg_weight: f64,
+}
+
+impl Pair {
+    /// The check's score at distance `d` (see `pair_score_with` in [`improve`]): in a template from motion
+    /// (`dynamic`) graded on the calibration's spread when `sharp` and the pair has one, else on its bounds.
+    ///
+    /// It is written for the fewest instructions per pair (it is made hundreds of thousands of times a trial) with
+    /// the same value to the bit as `excess = (lo - d).max(d - hi)`, `excess <= 0` inside, and `w·(1 − grade·t²)`
+    /// with grade 1 in a template from motion and 0 in a standing one: lo − d ≤ 0 exactly when d ≥ lo (a
+    /// difference of floats is zero only when they are equal), so inside is d within [lo, hi]; outside, one of the
+    /// two is positive, and the larger is what the NaN-aware maximum gives (a NaN distance falls outside both ways
+    /// and scores −3w both ways); 1·t is t, and 1 − 0·t² is 1 for the finite t of a distance within the bounds.
+    /// The bounds are finite (`neighbour_pairs` keeps pairs with a finite lower bound and a middle under 450 mm; a
+    /// standing template's are a mean ± a tolerance). Inlined always: the loop of the quick scores passes the
+    /// template's kind and the grading as constants, which take their tests out of it.
+    #[inline(always)]
+    fn score(&self, d: f64, dynamic: bool, sharp: bool) -> f64 {
+        if (d >= self.lo) & (d <= self.hi) {
+            if !dynamic {
+                return self.weight;
+            }
+            let t = if sharp && self.graded {
+                ((d - self.mean) / self.spread).clamp(-1.0, 1.0)
+            } else {
+                (d - self.mid) / self.half
+            };
+            self.weight * (1.0 - t * t)
+        } else {
+            let (below, above) = (self.lo - d, d - self.hi);
+            let excess = if below > above { below } else { above };
+            self.neg_weight * (1.0 + excess / self.slack).min(3.0)
+        }
+    }
+}
+
+/// The sums `(s, top)` with the checks `near` of one frame added on, one by one, `dist` holding the distance to
+/// each marker's holder (−1 for none): `top` only on the bounds (not `SHARP`), the one score whose best is read.
+fn frame_pairs<const DYNAMIC: bool, const SHARP: bool>(
+    near: &[Pair],
+    dist: &[f64],
+    (mut s, mut top): (f64, f64),
+) -> (f64, f64) {
+    for pair in near {
+        let d = dist[pair.other];
+        if d < 0.0 {
+            continue;
+        }
+        s += pair.score(d, DYNAMIC, SHARP);
+        if !SHARP {
+            top += pair.weight;
+        }
+    }
+    (s, top)
+}
+
+/// The sharp checks `near` of fragment `c` at point `p` against the holders `row` of one frame, each term given to
+/// `each` with the fragment it is made against, in `near`'s order; none against no holder or against `c` itself.
+/// (For the checks before and after a move: the frame's row taken once and the template's kind a constant of the
+/// loop, not an index and a test per pair.)
+#[inline(always)]
+fn held_pairs<const DYNAMIC: bool>(
+    near: &[Pair],
+    row: &[Held],
+    points: &[nalgebra::Point3<f64>],
+    p: &nalgebra::Point3<f64>,
+    c: usize,
+    mut each: impl FnMut(f64, usize),
+) {
+    for pair in near {
+        let h = row[pair.other];
+        if h.is_none() {
+            continue;
+        }
+        let fh = h.frag();
+        if fh == c {
+            continue;
+        }
+        each(pair.score((p - points[h.obs()]).norm(), DYNAMIC, true), fh);
+    }
 }
 
 /// A pair check in a template from motion scores nothing beyond this many standard deviations of the pair's
@@ -327,6 +415,77 @@ impl Default for QuickRows {
     }
 }
 
+/// Each fragment's stamps, bumped when a move writes `holder` in a frame the fragment's scores read: `first` for its
+/// first sample's frame (the one-frame quick score), `four` for the frames of its four-frame quick scores, `all` for
+/// all its samples' frames (its checks before and after a move). A move writes `holder` only in the frames of the
+/// fragments it renames; a fragment whose span meets one of them but whose read frames are not among theirs keeps
+/// its scores, which are still exact.
+#[derive(Debug)]
+struct Stamps {
+    first: Vec<u32>,
+    four: Vec<u32>,
+    all: Vec<u32>,
+}
+
+impl Stamps {
+    /// The stamp of fragment g's quick scores on `frames` of its samples: any other count than 1 and 4 reads
+    /// frames among all the samples'.
+    fn quick(&self, g: usize, frames: usize) -> u32 {
+        match frames {
+            1 => self.first[g],
+            4 => self.four[g],
+            _ => self.all[g],
+        }
+    }
+}
+
+/// The hasher of the moves whose scores after are kept (see `after_kept` in [`improve`]): a multiply and a rotate
+/// per integer of the move, where the default's SipHash, made to withstand chosen keys, took a hundred
+/// instructions a fragment. The map is only looked into, so what it hashes to changes no result.
+#[derive(Debug, Default)]
+struct MoveHasher(u64);
+
+impl MoveHasher {
+    fn add(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+impl std::hash::Hasher for MoveHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.add(u64::from(b));
+        }
+    }
+
+    fn write_u32(&mut self, x: u32) {
+        self.add(u64::from(x));
+    }
+
+    fn write_u64(&mut self, x: u64) {
+        self.add(x);
+    }
+
+    fn write_usize(&mut self, x: usize) {
+        self.add(x as u64);
+    }
+
+    fn write_isize(&mut self, x: isize) {
+        self.add(x as u64);
+    }
+}
+
+/// Each fragment's part after a move, with its stamp then, by the move (see `after_kept` in [`improve`]).
+type AfterKept = std::collections::HashMap<
+    Move,
+    Vec<(u32, Option<f64>)>,
+    std::hash::BuildHasherDefault<MoveHasher>,
+>;
+
 /// Most moves whose scores after are kept (see `after_kept` in [`improve`]), after which they are all dropped and
 /// made again as needed; the scores are the same either way.
 const KEPT_MOVES: usize = 1 << 16;
@@ -344,18 +503,76 @@ struct Kept {
     terms: (usize, usize),
     against: (usize, usize),
     alone: f64,
+    /// The last two sums with some terms halved: which of the fragments `against` are in the move (bit j for the
+    /// j-th, 0 for none kept) and the sum then. The sum reads no more than that (every term is against one of
+    /// them or none), and the moves of one visit have the same few of them in again and again.
+    halves: [(u64, f64); 2],
 }
 
 /// Keeps the `keep` highest scores of `list`, highest first, ties in name order: what a stable sort by score,
 /// highest first, then cutting to `keep` makes of a list in name order, since (score, name) orders the entries
-/// wholly. Picking the few first is cheaper than sorting the whole list, once per fragment visited.
+/// wholly. The few best are kept in order at the front as the list is read, each entry compared with the worst of
+/// them (as numbers, and by `f64::total_cmp`'s order as an integer key when that does not tell): cheaper than a
+/// selection and a sort of what it picked, for the 2 or 8 kept of some 40 names, once per fragment visited and
+/// per chain.
 fn best_first(list: &mut Vec<(f64, usize)>, keep: usize) {
-    let by_score = |x: &(f64, usize), y: &(f64, usize)| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1));
-    if list.len() > keep {
-        list.select_nth_unstable_by(keep, by_score);
-        list.truncate(keep);
+    let key = |x: f64| {
+        let b = x.to_bits() as i64;
+        b ^ ((((b >> 63) as u64) >> 1) as i64)
+    };
+    // Whether x goes before y: a score above or below another as a number is so in the total order too; equal
+    // ones (both zeros among them) and NaNs are told by the key, then by name.
+    let before = |x: (f64, usize), y: (f64, usize)| {
+        if x.0 > y.0 {
+            true
+        } else if x.0 < y.0 {
+            false
+        } else {
+            let (k, l) = (key(x.0), key(y.0));
+            k > l || (k == l && x.1 < y.1)
+        }
+    };
+    // list[..kept] holds the best of list[..x], in order; x ≥ kept, so the entry read is never overwritten before
+    // it is.
+    let mut kept = 0;
+    for x in 0..list.len() {
+        let e = list[x];
+        if kept == keep {
+            if keep == 0 || !before(e, list[keep - 1]) {
+                continue;
+            }
+            kept -= 1;
+        }
+        let mut at = kept;
+        while at > 0 && before(e, list[at - 1]) {
+            list[at] = list[at - 1];
+            at -= 1;
+        }
+        list[at] = e;
+        kept += 1;
     }
-    list.sort_unstable_by(by_score);
+    list.truncate(kept);
+}
+
+/// Whether the median of `d` (the entry at d.len() / 2 in `f64::total_cmp`'s order) is within one standard
+/// deviation `sd` plus [`TRUST_MM`] of `mean`, told by counting instead of selecting: the distances within it are
+/// one run of that order (|x − mean| as rounded only grows away from the mean), those outside below it come before
+/// the run and those above after it, so the median is in the run exactly when at most half are below and fewer
+/// than the rest above. A selection was 2,400 instructions a pair, once per pair of the template.
+fn median_near(d: &[f64], mean: f64, sd: f64) -> bool {
+    let mid = d.len() / 2;
+    let (mut below, mut above) = (0, 0);
+    for &x in d {
+        if (x - mean).abs() <= sd + TRUST_MM {
+            continue;
+        }
+        if x.total_cmp(&mean).is_lt() {
+            below += 1;
+        } else {
+            above += 1;
+        }
+    }
+    below <= mid && mid < d.len() - above
 }
 
 /// Improves the fragment names in place (see the module docs). Returns how many moves were made.
@@ -404,6 +621,8 @@ pub fn improve(
                             mid: 0.0,
                             half: 0.0,
                             spread: f64::NAN,
+                            graded: false,
+                            neg_weight: 0.0,
                         }
                     })
                     .collect();
@@ -425,6 +644,8 @@ pub fn improve(
                         mid: 0.0,
                         half: 0.0,
                         spread: f64::NAN,
+                        graded: false,
+                        neg_weight: 0.0,
                     }
                 })
                 .collect()
@@ -447,24 +668,33 @@ pub fn improve(
     // distances sit off the calibrated mean, and grading them sharply turns noise into evidence.
     if model.dynamic {
         let step = (frames / 100).max(1);
-        let mut d: Vec<f64> = Vec::new();
+        // The sampled distances of each pair, taken once for both of its directions (`taken[i * n + k]`, a range
+        // of `arena`): b − a is a − b negated, which squares to the same bits, in the same frames.
+        let mut arena: Vec<f64> = Vec::new();
+        let mut taken: Vec<Option<(usize, usize)>> = vec![None; n * n];
         for i in 0..n {
             for p in near[i].iter_mut() {
                 if !p.sd.is_finite() {
                     continue;
                 }
-                d.clear();
-                for f in (0..frames).step_by(step) {
-                    let (a, b) = (holder[f * n + i], holder[f * n + p.other]);
-                    if !a.is_none() && !b.is_none() {
-                        d.push((obs.points[a.obs()] - obs.points[b.obs()]).norm());
+                let k = p.other;
+                let (from, to) = match taken[i * n + k] {
+                    Some(r) => r,
+                    None => {
+                        let from = arena.len();
+                        for f in (0..frames).step_by(step) {
+                            let (a, b) = (holder[f * n + i], holder[f * n + k]);
+                            if !a.is_none() && !b.is_none() {
+                                arena.push((obs.points[a.obs()] - obs.points[b.obs()]).norm());
+                            }
+                        }
+                        taken[i * n + k] = Some((from, arena.len()));
+                        taken[k * n + i] = Some((from, arena.len()));
+                        (from, arena.len())
                     }
-                }
-                let trusted = d.len() >= TRUST_SAMPLES && {
-                    let mid = d.len() / 2;
-                    let m = *d.select_nth_unstable_by(mid, f64::total_cmp).1;
-                    (m - p.mean).abs() <= p.sd + TRUST_MM
                 };
+                let d = &arena[from..to];
+                let trusted = d.len() >= TRUST_SAMPLES && median_near(d, p.mean, p.sd);
                 if !trusted {
                     p.sd = f64::NAN;
                 }
@@ -475,6 +705,8 @@ pub fn improve(
         p.mid = 0.5 * (p.lo + p.hi);
         p.half = (0.5 * (p.hi - p.lo)).max(1e-9);
         p.spread = SPREAD_SDS * p.sd + SPREAD_MM;
+        p.graded = p.sd.is_finite();
+        p.neg_weight = -p.weight;
     }
     let tetra = if opts.chirality > 0.0 {
         tetrahedra(model)
@@ -483,6 +715,8 @@ pub fn improve(
     };
     // Orientation checks of marker i at p in frame f: +w for each of its tetrahedra whose volume has the
     // reference's sign, -2w for each whose sign is flipped (a mirror image); near-flat ones say nothing.
+    // (Its two values worked out once: this is asked for tens of thousands of times a trial.)
+    let (agree, flip) = (opts.chirality, -2.0 * opts.chirality);
     let chiral = |holder: &[Held], f: usize, p: &nalgebra::Point3<f64>, i: usize| -> (f64, f64) {
         let (mut s, mut top) = (0.0, 0.0);
         for t in &tetra[i] {
@@ -502,12 +736,8 @@ pub fn improve(
             ) else {
                 continue;
             };
-            top += opts.chirality;
-            s += if agrees {
-                opts.chirality
-            } else {
-                -2.0 * opts.chirality
-            };
+            top += agree;
+            s += if agrees { agree } else { flip };
         }
         (s, top)
     };
@@ -519,21 +749,10 @@ pub fn improve(
     // names nearly as well as their own: the hand of recording.tsv has a middle fingertip 66 ± 1.5 mm from its
     // middle phalanx, 70 mm from the ring finger's, both well inside bounds widened by 5 mm + 10 %. A standing
     // template's bounds are one pose plus a tolerance: there every distance inside them counts in full.
-    let grade = if model.dynamic { 1.0 } else { 0.0 };
-    let pair_score_with = |p: &Pair, d: f64, sharp: bool| -> f64 {
-        let excess = (p.lo - d).max(d - p.hi);
-        if excess <= 0.0 {
-            let t = if sharp && p.sd.is_finite() {
-                ((d - p.mean) / p.spread).clamp(-1.0, 1.0)
-            } else {
-                (d - p.mid) / p.half
-            };
-            p.weight * (1.0 - grade * t * t)
-        } else {
-            -p.weight * (1.0 + excess / p.slack).min(3.0)
-        }
-    };
-    let pair_score = |p: &Pair, d: f64| pair_score_with(p, d, true);
+    // (The check itself is `Pair::score`.)
+    let dynamic = model.dynamic;
+    let pair_score_with =
+        move |p: &Pair, d: f64, sharp: bool| -> f64 { p.score(d, dynamic, sharp) };
     // The score of a move's fragments (`local`) under the current `holder`/`names` is the sum, in the move's order,
     // of each named one's part times its sample weight; pairs inside the move count half from each side. This is
     // one fragment's part, `None` for a fragment with no name; `member` flags the move's fragments (a lookup per
@@ -544,24 +763,20 @@ pub fn improve(
             let mut s = 0.0;
             for &(f, k) in &samples[c] {
                 let p = obs.points[k];
-                for pair in &near[i] {
-                    let h = holder[f * n + pair.other];
-                    if h.is_none() {
-                        continue;
-                    }
-                    let fh = h.frag();
-                    if fh == c {
-                        continue;
-                    }
-                    let v = pair_score(pair, (p - obs.points[h.obs()]).norm());
-                    s += if member[fh] { 0.5 * v } else { v };
+                let row = &holder[f * n..(f + 1) * n];
+                let add = |v: f64, fh: usize| s += if member[fh] { 0.5 * v } else { v };
+                if dynamic {
+                    held_pairs::<true>(&near[i], row, &obs.points, &p, c, add);
+                } else {
+                    held_pairs::<false>(&near[i], row, &obs.points, &p, c, add);
                 }
                 s += chiral(holder, f, &p, i).0;
             }
             Some(s)
         };
     // A quick score of fragment g as marker i at a few frames, against the current holders, and the best it
-    // could be (every pair checked passing).
+    // could be (every pair checked passing): worked out on the bounds only (`sharp` false), the one score whose
+    // best is read; the sharp scores leave it at 0.
     //
     // The scores are asked for many names of one fragment in a row (every name at each visit, every name of a
     // holder in a chain), and each name's pairs measure g's point against the same holders: the distances from g's
@@ -607,7 +822,8 @@ pub fn improve(
         }
     };
     // The sums `(s, top)` with marker i's checks at frame f (observation k, distances `dist` to each marker's
-    // holder) added on, one by one.
+    // holder) added on, one by one (`top` on the bounds only), in a loop made for the template's kind and the
+    // grading: tested per pair, they were a sixth of its instructions.
     let add_frame = |holder: &[Held],
                      dist: &[f64],
                      f: usize,
@@ -616,20 +832,18 @@ pub fn improve(
                      sharp: bool,
                      (mut s, mut top): (f64, f64)|
      -> (f64, f64) {
-        for pair in &near[i] {
-            let d = dist[pair.other];
-            if d < 0.0 {
-                continue;
-            }
-            s += pair_score_with(pair, d, sharp);
-            top += pair.weight;
-        }
+        (s, top) = match (dynamic, sharp) {
+            (true, true) => frame_pairs::<true, true>(&near[i], dist, (s, top)),
+            (true, false) => frame_pairs::<true, false>(&near[i], dist, (s, top)),
+            (false, true) => frame_pairs::<false, true>(&near[i], dist, (s, top)),
+            (false, false) => frame_pairs::<false, false>(&near[i], dist, (s, top)),
+        };
         let (cs, ct) = chiral(holder, f, &obs.points[k], i);
-        (s + cs, top + ct)
+        (s + cs, if sharp { top } else { top + ct })
     };
     // The score from the picked frame `from.0` on, added to the sums `from.1` and `from.2` of the frames before it.
     let quick_raw = |holder: &[Held],
-                     stamp: &[u32],
+                     stamp: &Stamps,
                      g: usize,
                      i: usize,
                      frames: usize,
@@ -642,7 +856,7 @@ pub fn improve(
         // The one-frame and the four-frame scores' rows kept apart: a visit asks for both in turn.
         let mut rows = rows[usize::from(frames == 1)].borrow_mut();
         let (done, mut s, mut top) = from;
-        let fresh = (rows.fragment, rows.frames, rows.stamp) != (g, frames, stamp[g]);
+        let fresh = (rows.fragment, rows.frames, rows.stamp) != (g, frames, stamp.quick(g, frames));
         if fresh && !sharp {
             // The score on the bounds is asked for one name per visit, g's own, and decides whether the visit
             // goes on: its few distances are taken as they are needed (the same norms), and the rows are made
@@ -665,7 +879,7 @@ pub fn improve(
             return (s, top);
         }
         if fresh {
-            fill_rows(holder, g, frames, stamp[g], &mut rows);
+            fill_rows(holder, g, frames, stamp.quick(g, frames), &mut rows);
         }
         for x in done..rows.picked {
             let (f, k) = list[skip + x * step];
@@ -682,19 +896,24 @@ pub fn improve(
         (s, top)
     };
     // The quick scores asked for again and again (each fragment's for every name at each visit, a holder's for
-    // every name in each chain), kept until a move changes a holder in the fragment's span: a quick score reads
-    // `holder` only in frames of g's samples, inside g's span, and a move writes it only inside the spans of the
-    // fragments it renames, so an entry of a fragment whose span meets none of them is still exact. An entry is
-    // valid while its stamp equals its fragment's (`quick_stamp`), which a move bumps; the three uses are
-    // (1 frame, sharp), (4, sharp) and (4, on the bounds).
-    let mut quick_stamp: Vec<u32> = vec![1; nf];
+    // every name in each chain), kept until a move writes `holder` in a frame they read: a quick score reads it
+    // only in the frames of g's picked samples, and a move writes it only in the frames of the fragments it
+    // renames, so an entry none of whose frames are theirs is still exact. An entry is valid while its stamp
+    // equals its fragment's for the frames it reads (`stamps`), which a move bumps when it writes one of them.
+    // (Bumped for any move of a fragment whose span met g's, a tenth of the scores were made again for nothing.)
+    // The three uses are (1 frame, sharp), (4, sharp) and (4, on the bounds).
+    let mut stamps = Stamps {
+        first: vec![1; nf],
+        four: vec![1; nf],
+        all: vec![1; nf],
+    };
     // 24 bytes an entry: a very long raw capture (tens of thousands of ghost fragments) goes without the cache
     // rather than take hundreds of megabytes; the scores are the same either way.
     let cached = 3 * nf * n <= QUICK_CACHE_ENTRIES;
     let quick_cache: Vec<std::cell::Cell<(u32, f64, f64)>> =
         vec![std::cell::Cell::new((0, 0.0, 0.0)); if cached { 3 * nf * n } else { 0 }];
     let quick_at = |holder: &[Held],
-                    stamp: &[u32],
+                    stamp: &Stamps,
                     g: usize,
                     i: usize,
                     frames: usize,
@@ -711,7 +930,8 @@ pub fn improve(
         }
         let entry = &quick_cache[(variant * nf + g) * n + i];
         let (st, s, top) = entry.get();
-        if st == stamp[g] {
+        let now = stamp.quick(g, frames);
+        if st == now {
             return (s, top);
         }
         // The one-frame score reads the first sample, and so does the four-frame one when the remainder leaves it
@@ -721,21 +941,22 @@ pub fn improve(
         let mut from = (0, 0.0, 0.0);
         if variant == 1 && !samples[g].is_empty() && quick_step(g, 4).0 == 0 {
             let (st, s, top) = quick_cache[g * n + i].get();
-            if st == stamp[g] {
+            if st == stamp.first[g] {
                 from = (1, s, top);
             }
         }
         let (s, top) = quick_raw(holder, stamp, g, i, frames, sharp, from);
-        entry.set((stamp[g], s, top));
+        entry.set((now, s, top));
         (s, top)
     };
-    let quick =
-        |holder: &[Held], stamp: &[u32], g: usize, i: usize| quick_at(holder, stamp, g, i, 4, true);
+    let quick = |holder: &[Held], stamp: &Stamps, g: usize, i: usize| {
+        quick_at(holder, stamp, g, i, 4, true)
+    };
     // The one-frame quick scores of g as every name but `skip`, in name order, into `out`: `quick_at(.., 1, true)`
     // for each, in one loop over the one frame's row rather than a call and a look at the rows per name (the
     // same terms from the same zeros, so the same scores).
     let quick_one_frame = |holder: &[Held],
-                           stamp: &[u32],
+                           stamp: &Stamps,
                            g: usize,
                            skip: Option<u32>,
                            out: &mut Vec<(f64, usize)>| {
@@ -743,7 +964,7 @@ pub fn improve(
         for i in (0..n).filter(|&i| Some(i as u32) != skip) {
             let entry = quick_cache.get(g * n + i);
             if let Some((st, s, _)) = entry.map(std::cell::Cell::get)
-                && st == stamp[g]
+                && st == stamp.first[g]
             {
                 out.push((s, i));
                 continue;
@@ -751,14 +972,14 @@ pub fn improve(
             let (s, top) = match samples[g].first() {
                 None => (0.0, 0.0),
                 Some(&(f, k)) => {
-                    if (rows.fragment, rows.frames, rows.stamp) != (g, 1, stamp[g]) {
-                        fill_rows(holder, g, 1, stamp[g], &mut rows);
+                    if (rows.fragment, rows.frames, rows.stamp) != (g, 1, stamp.first[g]) {
+                        fill_rows(holder, g, 1, stamp.first[g], &mut rows);
                     }
                     add_frame(holder, &rows.dist[..n], f, k, i, true, (0.0, 0.0))
                 }
             };
             if let Some(e) = entry {
-                e.set((stamp[g], s, top));
+                e.set((stamp.first[g], s, top));
             }
             out.push((s, i));
         }
@@ -773,7 +994,12 @@ pub fn improve(
     // stamp does. Scattered reads of `holder`, the points and the fragment ids, a root and the grading per check
     // were half of the whole search on the tennis serve.
     let mut kept: Vec<Kept> = vec![Kept::default(); nf];
-    let mut kept_terms: Vec<(f64, u32)> = Vec::new();
+    // Room for the terms of every fragment named now, once each (a term per pair and one per frame's orientation
+    // checks): grown from empty, the arena was copied over a dozen times a trial, 2 M instructions of 40 M.
+    let room: usize = (0..nf)
+        .filter_map(|g| Some(samples[g].len() * (near[names[g]? as usize].len() + 1)))
+        .sum();
+    let mut kept_terms: Vec<(f64, u32)> = Vec::with_capacity(room.min(KEPT_TERMS));
     let mut kept_against: Vec<u32> = Vec::new();
     let mut epoch: u32 = 1;
     // The fragments already in the list being made: `seen[x] == fills` (a lookup per check instead of a scan).
@@ -783,7 +1009,7 @@ pub fn improve(
                             names: &[Option<u32>],
                             set: &[usize],
                             member: &[bool],
-                            stamp: &[u32]|
+                            stamp: &Stamps|
      -> f64 {
         let mut total = 0.0;
         for &c in set {
@@ -791,11 +1017,25 @@ pub fn improve(
                 continue;
             };
             let e = kept[c];
-            let s = if e.epoch == epoch && e.stamp == stamp[c] {
-                let halved = kept_against[e.against.0..e.against.1]
-                    .iter()
-                    .any(|&x| member[x as usize]);
-                if halved {
+            let s = if e.epoch == epoch && e.stamp == stamp.all[c] {
+                let against = &kept_against[e.against.0..e.against.1];
+                // Which of them are in the move, as bits when they are 64 at most.
+                let mask = (against.len() <= 64).then(|| {
+                    against
+                        .iter()
+                        .enumerate()
+                        .fold(0u64, |m, (j, &x)| m | (u64::from(member[x as usize]) << j))
+                });
+                let halved = match mask {
+                    Some(m) => m != 0,
+                    None => against.iter().any(|&x| member[x as usize]),
+                };
+                if !halved {
+                    e.alone
+                } else if let Some(&(_, s)) = mask.and_then(|m| e.halves.iter().find(|h| h.0 == m))
+                {
+                    s
+                } else {
                     let mut s = 0.0;
                     for &(v, fh) in &kept_terms[e.terms.0..e.terms.1] {
                         s += if fh != u32::MAX && member[fh as usize] {
@@ -804,9 +1044,10 @@ pub fn improve(
                             v
                         };
                     }
+                    if let Some(m) = mask {
+                        kept[c].halves = [(m, s), e.halves[0]];
+                    }
                     s
-                } else {
-                    e.alone
                 }
             } else {
                 // `local_one`'s loop, keeping its terms on the way.
@@ -824,16 +1065,8 @@ pub fn improve(
                 let (mut s, mut alone) = (0.0, 0.0);
                 for &(f, k) in &samples[c] {
                     let p = obs.points[k];
-                    for pair in &near[i] {
-                        let h = holder[f * n + pair.other];
-                        if h.is_none() {
-                            continue;
-                        }
-                        let fh = h.frag();
-                        if fh == c {
-                            continue;
-                        }
-                        let v = pair_score(pair, (p - obs.points[h.obs()]).norm());
+                    let row = &holder[f * n..(f + 1) * n];
+                    let add = |v: f64, fh: usize| {
                         s += if member[fh] { 0.5 * v } else { v };
                         alone += v;
                         kept_terms.push((v, fh as u32));
@@ -841,6 +1074,11 @@ pub fn improve(
                             seen[fh] = fills;
                             kept_against.push(fh as u32);
                         }
+                    };
+                    if dynamic {
+                        held_pairs::<true>(&near[i], row, &obs.points, &p, c, add);
+                    } else {
+                        held_pairs::<false>(&near[i], row, &obs.points, &p, c, add);
                     }
                     let v = chiral(holder, f, &p, i).0;
                     s += v;
@@ -848,11 +1086,12 @@ pub fn improve(
                     kept_terms.push((v, u32::MAX));
                 }
                 kept[c] = Kept {
-                    stamp: stamp[c],
+                    stamp: stamp.all[c],
                     epoch,
                     terms: (start, kept_terms.len()),
                     against: (from, kept_against.len()),
                     alone,
+                    halves: [(0, 0.0); 2],
                 };
                 s
             };
@@ -885,6 +1124,32 @@ pub fn improve(
             }
         }
     };
+    // Fragment g renamed `to` in one pass over its life: its slot under its old name cleared where it still holds
+    // it, then its slot under the new one written, frame by frame. A move's fragments renamed one after another so
+    // end where `set_name` over them all twice (every old name cleared, then every new one written) ends, since a
+    // move names no marker twice in a frame, nor did the state before it: a slot a fragment of the move held
+    // before is written by that one fragment only (and a clear takes only a slot its own fragment still holds),
+    // and a slot one of them holds after is written by that one only; every other slot is cleared by the
+    // fragment that held it before, or left. The same holds back again, from the state after to the one before.
+    // Half the passes over the move's lives, each scored move done and undone.
+    let rename = |holder: &mut [Held], names: &mut [Option<u32>], g: usize, to: Option<u32>| {
+        let from = names[g].map(|i| i as usize);
+        let to_i = to.map(|i| i as usize);
+        for &(f, k) in &frag_obs[g] {
+            if let Some(i) = from
+                && holder[f * n + i].obs() == k
+            {
+                holder[f * n + i] = NONE;
+            }
+            if let Some(j) = to_i {
+                holder[f * n + j] = Held {
+                    obs: k as u32,
+                    frag: g as u32,
+                };
+            }
+        }
+        names[g] = to;
+    };
     let mirrors = mirror_images(model);
     let mut order: Vec<usize> = (0..nf).filter(|&g| !frag_obs[g].is_empty()).collect();
     order.sort_by(|&a, &b| frag_obs[b].len().cmp(&frag_obs[a].len()).then(a.cmp(&b)));
@@ -895,6 +1160,9 @@ pub fn improve(
         .map(|l| (l.first().map_or(0, |x| x.0), l.last().map_or(0, |x| x.0)))
         .collect();
     // Fragments worth a visit: all at first, then those sharing frames with a fragment that changed.
+    // (`written[f] == mark`: frame f was written by the last move.)
+    let mut written: Vec<u32> = vec![0; frames];
+    let mut mark: u32 = 0;
     let mut visit = vec![true; nf];
     let mut changed: Vec<usize> = Vec::new();
     // Scratch of `consider`, kept across calls: the moved fragments, their names before, and their flags.
@@ -903,12 +1171,11 @@ pub fn improve(
     // Each fragment's part of `local` after a move (and its stamp then), by the move's fragments and names in id
     // order: the same move is scored at the visit of each fragment in it (a mirror move of a whole segment, over
     // the fragments of most of the trial, once for each of them). A fragment's part reads its name, the move's
-    // membership and `holder` in its own frames only; there the state after the move is the state before it
-    // (the same while the fragment's stamp is, as for its quick scores) with the move's renames written in, so
+    // membership and `holder` in its samples' frames only; there the state after the move is the state before it
+    // (the same while the fragment's `all` stamp is) with the move's renames written in, so
     // with the same move and the same stamp it is the same number, and summed again in the move's order `local`
     // is the same to the bit.
-    let mut after_kept: std::collections::HashMap<Move, Vec<(u32, Option<f64>)>> =
-        std::collections::HashMap::new();
+    let mut after_kept: AfterKept = AfterKept::default();
     let mut parts: Vec<(u32, Option<f64>)> = Vec::new();
     let mut sorted: Move = Vec::new();
     // The fragments found so far in the stretch of a mirror move (a lookup per frame and name instead of a scan).
@@ -925,17 +1192,17 @@ pub fn improve(
             // calibration's spread: under it even right names score well under their checks' full weight, and
             // searching every fragment again costs a third more time for nothing (seeds 1-3 the same or better).
             if let Some(i) = a {
-                let (s, top) = quick_at(&holder, &quick_stamp, g, i as usize, 4, false);
+                let (s, top) = quick_at(&holder, &stamps, g, i as usize, 4, false);
                 if top > 0.0 && s >= 0.9 * top {
                     continue;
                 }
             }
             // Candidate names: the best few by the quick score, among the best by one frame's.
             quick_scores.clear();
-            quick_one_frame(&holder, &quick_stamp, g, a, &mut quick_scores);
+            quick_one_frame(&holder, &stamps, g, a, &mut quick_scores);
             best_first(&mut quick_scores, 2 * opts.candidates);
             for q in quick_scores.iter_mut() {
-                q.0 = quick(&holder, &quick_stamp, g, q.1).0;
+                q.0 = quick(&holder, &stamps, g, q.1).0;
             }
             quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
             let mut best: Option<(f64, Move)> = None;
@@ -945,7 +1212,7 @@ pub fn improve(
                 for &c in set.iter() {
                     member[c] = true;
                 }
-                let before = before_score(holder, names, &set, &member, &quick_stamp);
+                let before = before_score(holder, names, &set, &member, &stamps);
                 // A move that only takes names away (g's own un-naming) leaves its fragments nothing to score:
                 // `local` would add no term to its 0.0, so it is not made and undone over their whole lives.
                 let after = if change.iter().all(|c| c.1.is_none()) {
@@ -972,9 +1239,8 @@ pub fn improve(
                         }
                     };
                     let known = if keep { after_kept.get(&sorted) } else { None };
-                    let still = |x: usize| {
-                        known.is_some_and(|parts| parts[x].0 == quick_stamp[sorted[x].0])
-                    };
+                    let still =
+                        |x: usize| known.is_some_and(|parts| parts[x].0 == stamps.all[sorted[x].0]);
                     parts.clear();
                     if let Some(kept) = known
                         && (0..sorted.len()).all(still)
@@ -983,24 +1249,18 @@ pub fn improve(
                     } else {
                         old.clear();
                         old.extend(set.iter().map(|&c| (c, names[c])));
-                        for &(c, _) in &change {
-                            set_name(holder, names, c, None);
-                        }
                         for &(c, to) in &change {
-                            set_name(holder, names, c, to);
+                            rename(holder, names, c, to);
                         }
                         for (x, &(c, _)) in sorted.iter().enumerate() {
                             let part = match known {
                                 Some(kept) if still(x) => kept[x].1,
                                 _ => local_one(holder, names, c, &member),
                             };
-                            parts.push((quick_stamp[c], part));
-                        }
-                        for &(c, _) in old.iter() {
-                            set_name(holder, names, c, None);
+                            parts.push((stamps.all[c], part));
                         }
                         for &(c, to) in old.iter() {
-                            set_name(holder, names, c, to);
+                            rename(holder, names, c, to);
                         }
                         if keep {
                             if after_kept.len() >= KEPT_MOVES {
@@ -1102,7 +1362,7 @@ pub fn improve(
                         .unwrap_or(&holders[0]);
                     let mut own: Vec<(f64, usize)> = (0..n)
                         .filter(|&c| c != b && Some(c as u32) != a)
-                        .map(|c| (quick(&holder, &quick_stamp, longest, c).0, c))
+                        .map(|c| (quick(&holder, &stamps, longest, c).0, c))
                         .filter(|x| x.0 > 0.0)
                         .collect();
                     best_first(&mut own, 2);
@@ -1133,7 +1393,7 @@ pub fn improve(
                                     .chain(
                                         (0..n)
                                             .filter(|&d| d != b && d != c)
-                                            .map(|d| (quick(&holder, &quick_stamp, o, d).0, d))
+                                            .map(|d| (quick(&holder, &stamps, o, d).0, d))
                                             .filter(|x| x.0 > 0.0)
                                             .max_by(|x, y| x.0.total_cmp(&y.0))
                                             .map(|x| x.1),
@@ -1153,7 +1413,7 @@ pub fn improve(
                     let mut next: Vec<usize> = a.map(|x| x as usize).into_iter().collect();
                     let mut own: Vec<(f64, usize)> = (0..n)
                         .filter(|&c| c != b && Some(c as u32) != a && Some(c as u32) != names[h])
-                        .map(|c| (quick(&holder, &quick_stamp, h, c).0, c))
+                        .map(|c| (quick(&holder, &stamps, h, c).0, c))
                         .filter(|x| x.0 > 0.0)
                         .collect();
                     best_first(&mut own, 2);
@@ -1181,7 +1441,7 @@ pub fn improve(
                             let best_free = (0..n)
                                 .filter(|&d| d != b && d != c && Some(d as u32) != names[o])
                                 .filter(|&d| freed(d))
-                                .map(|d| (quick(&holder, &quick_stamp, o, d).0, d))
+                                .map(|d| (quick(&holder, &stamps, o, d).0, d))
                                 .filter(|x| x.0 > 0.0)
                                 .max_by(|x, y| x.0.total_cmp(&y.0));
                             if let Some((_, d)) = best_free {
@@ -1203,12 +1463,32 @@ pub fn improve(
                 }
                 changed.extend(change.iter().map(|c| c.0));
                 moved += 1;
-                for (x, st) in quick_stamp.iter_mut().enumerate() {
-                    if change
+                // The frames the move wrote, then the stamps of each fragment reading one of them (only a fragment
+                // whose span meets a renamed one's can).
+                mark += 1;
+                for &(c, _) in &change {
+                    for &(f, _) in &frag_obs[c] {
+                        written[f] = mark;
+                    }
+                }
+                let hit = |&(f, _): &(usize, usize)| written[f] == mark;
+                for x in 0..nf {
+                    if !change
                         .iter()
                         .any(|&(c, _)| span[c].0 <= span[x].1 && span[x].0 <= span[c].1)
                     {
-                        *st += 1;
+                        continue;
+                    }
+                    let list = &samples[x];
+                    if list.first().is_some_and(hit) {
+                        stamps.first[x] += 1;
+                    }
+                    let (skip, step) = four[x];
+                    if list.iter().skip(skip).step_by(step).any(hit) {
+                        stamps.four[x] += 1;
+                    }
+                    if list.iter().any(hit) {
+                        stamps.all[x] += 1;
                     }
                 }
             }
@@ -1249,6 +1529,82 @@ mod tests {
             o.start.push(o.points.len());
         }
         o
+    }
+
+    #[test]
+    fn best_first_keeps_what_a_full_sort_keeps() {
+        // Lists in name order with ties, both zeros, infinities and NaNs, against a stable sort and a cut.
+        let mut seed: u64 = 7;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as usize
+        };
+        let values = [
+            -3.0,
+            -0.0,
+            0.0,
+            0.5,
+            0.5,
+            1.25,
+            2.0,
+            -1.0,
+            f64::INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ];
+        let bits = |l: &[(f64, usize)]| l.iter().map(|x| (x.0.to_bits(), x.1)).collect::<Vec<_>>();
+        for len in 0..50 {
+            for keep in [0, 1, 2, 3, 8, 60] {
+                let list: Vec<(f64, usize)> = (0..len)
+                    .map(|i| (values[next() % values.len()], i))
+                    .collect();
+                let mut expected = list.clone();
+                expected.sort_by(|x, y| y.0.total_cmp(&x.0));
+                expected.truncate(keep);
+                let mut got = list;
+                best_first(&mut got, keep);
+                assert_eq!(bits(&got), bits(&expected), "len {len}, keep {keep}");
+            }
+        }
+    }
+
+    #[test]
+    fn median_near_decides_as_the_selected_median() {
+        // Samples with repeats, both zeros, infinities and a NaN, around a mean, against the median selected.
+        let mut seed: u64 = 11;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as usize
+        };
+        let values = [
+            0.0,
+            -0.0,
+            88.0,
+            93.0,
+            94.999,
+            95.0,
+            100.0,
+            105.0,
+            105.001,
+            120.0,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for len in 1..40 {
+            for _ in 0..20 {
+                let d: Vec<f64> = (0..len).map(|_| values[next() % values.len()]).collect();
+                for (mean, sd) in [(100.0, 0.0), (100.0, 1e-9), (90.0, 3.0), (0.0, 0.5)] {
+                    let mut sorted = d.clone();
+                    let m = *sorted.select_nth_unstable_by(len / 2, f64::total_cmp).1;
+                    let expected = (m - mean).abs() <= sd + TRUST_MM;
+                    assert_eq!(median_near(&d, mean, sd), expected, "{d:?} {mean} {sd}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -12,8 +12,6 @@
 
 use crate::boot::BodyModel;
 use crate::tracking::Observations;
-use std::collections::HashMap;
-use std::collections::hash_map::Entry;
 
 /// Options of [`swap_chains`].
 #[derive(Debug, Clone, PartialEq)]
@@ -42,8 +40,9 @@ impl Default for SwapChainOptions {
     }
 }
 
-/// No observation.
-const NONE: usize = usize::MAX;
+/// No observation. (`holder` keeps observation indices as u32, as the fragment ids are: half the memory to set
+/// up and to read; 2³² observations would be 96 GB of points.)
+const NONE: u32 = u32::MAX;
 
 /// One checked pair: the other marker and the distance bounds (millimetres) with the slack a distance outside
 /// them is measured in (as [`crate::consistency`] measures it).
@@ -151,21 +150,24 @@ pub fn swap_chains(
         if let Some(i) = name.map(|i| i as usize) {
             held_by[i].push(g);
             for &(f, k) in &frag_obs[g] {
-                holder[f * n + i] = k;
+                holder[f * n + i] = k as u32;
             }
         }
     }
     // Whether fragment g as marker i fails a check against the holder of any marker: whether its error with no
     // marker skipped ([`Checked::score`]) is above 0.0 (every error added is at least 1, and nothing else is
-    // added), stopping at the first failure.
-    let fails = |holder: &[usize], g: usize, i: usize| -> bool {
+    // added), stopping at the first failure. A check fails when its excess (lo − d).max(d − hi) is above 0.0,
+    // that is when d < lo or d > hi (a difference of floats is positive exactly when the first is the larger),
+    // which two comparisons tell without the NaN-aware maximum (the bounds are finite: `neighbour_pairs` keeps a
+    // pair with a finite lower bound and a middle under 450 mm); a NaN distance fails neither way.
+    let fails = |holder: &[u32], g: usize, i: usize| -> bool {
         samples[g].iter().any(|&(f, k)| {
             let p = obs.points[k];
             checks[i].iter().any(|c| {
                 let h = holder[f * n + c.other];
                 h != NONE && {
-                    let d = (p - obs.points[h]).norm();
-                    (c.lo - d).max(d - c.hi) > 0.0
+                    let d = (p - obs.points[h as usize]).norm();
+                    d < c.lo || d > c.hi
                 }
             })
         })
@@ -178,7 +180,7 @@ pub fn swap_chains(
     // in each. A swap writes `holder` only in its fragments' frames and bumps the stamp of every fragment sharing
     // frames with one of them; the checks read it only in g's frames, so an entry whose stamp is its fragment's
     // still holds.
-    let checked = |holder: &[usize], g: usize, i: usize, stamp: u32| -> Checked {
+    let checked = |holder: &[u32], g: usize, i: usize, stamp: u32| -> Checked {
         let mut out = Checked {
             stamp,
             failed: Vec::new(),
@@ -192,11 +194,14 @@ pub fn swap_chains(
                 if h == NONE {
                     continue;
                 }
-                let d = (p - obs.points[h]).norm();
-                let excess = (c.lo - d).max(d - c.hi);
+                let d = (p - obs.points[h as usize]).norm();
                 out.made += 1;
                 with.1 += 1;
-                if excess > 0.0 {
+                // The excess (lo − d).max(d − hi) is above 0.0 exactly when d < lo or d > hi (see `fails`), and
+                // then it is the larger of the two differences, the one above 0.0.
+                if d < c.lo || d > c.hi {
+                    let (below, above) = (c.lo - d, d - c.hi);
+                    let excess = if below > above { below } else { above };
                     out.failed
                         .push((c.other, (1.0 + excess / c.slack).min(4.0)));
                 }
@@ -204,7 +209,9 @@ pub fn swap_chains(
         }
         out
     };
-    let mut kept: HashMap<(usize, usize), Checked> = HashMap::new();
+    // By fragment, then by marker: a fragment is checked under a few names only (its own and its partners'), found
+    // by a short scan where hashing the pair cost more.
+    let mut kept: Vec<Vec<(usize, Checked)>> = (0..nf).map(|_| Vec::new()).collect();
     let mut stamp: Vec<u32> = vec![0; nf];
     let mut swapped = 0;
     let mut in_chain = vec![false; nf];
@@ -240,7 +247,10 @@ pub fn swap_chains(
                 // Every chain of fragments holding a or b, grown from each fragment not yet in a chain.
                 let mut pool: Vec<usize> = held_by[a].iter().chain(&held_by[b]).copied().collect();
                 pool.sort_by_key(|&g| span[g].0);
-                in_chain.iter_mut().for_each(|x| *x = false);
+                // Only the pool's fragments are ever flagged: clearing them is clearing all.
+                for &g in &pool {
+                    in_chain[g] = false;
+                }
                 for (at, &seed) in pool.iter().enumerate() {
                     if in_chain[seed] {
                         continue;
@@ -283,15 +293,20 @@ pub fn swap_chains(
                     let mut errors = |swapped: bool| {
                         roles.iter().fold((0.0, 0usize), |(e, m), &(g, i, j)| {
                             let (i, j) = if swapped { (j, i) } else { (i, j) };
-                            let kept = match kept.entry((g, i)) {
-                                Entry::Occupied(o) if o.get().stamp == stamp[g] => o.into_mut(),
-                                Entry::Occupied(o) => {
-                                    let x = o.into_mut();
-                                    *x = checked(&holder, g, i, stamp[g]);
-                                    x
+                            let list = &mut kept[g];
+                            let at = match list.iter().position(|x| x.0 == i) {
+                                Some(at) => {
+                                    if list[at].1.stamp != stamp[g] {
+                                        list[at].1 = checked(&holder, g, i, stamp[g]);
+                                    }
+                                    at
                                 }
-                                Entry::Vacant(v) => v.insert(checked(&holder, g, i, stamp[g])),
+                                None => {
+                                    list.push((i, checked(&holder, g, i, stamp[g])));
+                                    list.len() - 1
+                                }
                             };
+                            let kept = &list[at].1;
                             let (s, k) = kept.score(j);
                             (e + s, m + k)
                         })
@@ -320,8 +335,8 @@ pub fn swap_chains(
                         moved.push(g);
                         names[g] = Some(j as u32);
                         for &(f, k) in &frag_obs[g] {
-                            holder[f * n + j] = k;
-                            if holder[f * n + i] == k {
+                            holder[f * n + j] = k as u32;
+                            if holder[f * n + i] == k as u32 {
                                 holder[f * n + i] = NONE;
                             }
                         }
