@@ -424,9 +424,11 @@ impl State<'_> {
         }
         self.cols.clear();
         self.cols.extend(r.clone());
+        // The frame's points sorted along one axis, once for both solves of this pass (their columns are the same).
+        let sorted = self.sort_columns();
         // The pair list is a buffer kept across frames, taken out while `set` needs the whole state.
         let mut pairs = std::mem::take(&mut self.pairs);
-        self.solve(&mut pairs);
+        self.solve(&mut pairs, Some(&sorted));
         // A segment that accelerates (or has no velocity yet, right after a boot) is predicted off by a common
         // shift, which can slide a dense cluster (a foot) by one marker. Correct each prediction by the mean
         // residual of its group, and solve again.
@@ -461,7 +463,7 @@ impl State<'_> {
             }
             if worst > 3.0 {
                 std::mem::swap(&mut self.preds, &mut self.corrected);
-                self.solve(&mut pairs);
+                self.solve(&mut pairs, Some(&sorted));
             }
         }
         for &(i, k) in &pairs {
@@ -494,8 +496,10 @@ impl State<'_> {
                     self.cols.push(k);
                 }
             }
+            // Few rows (the markers not held), among the points left: a scan of all columns costs less than
+            // sorting them.
             let mut newly = std::mem::take(&mut self.pairs);
-            self.solve(&mut newly);
+            self.solve(&mut newly, None);
             for &(i, k) in &newly {
                 self.set(f, i, k);
             }
@@ -574,9 +578,47 @@ impl State<'_> {
         }
     }
 
+    /// `cols` sorted along the axis of their widest spread, their points gathered in that order into `col_x`,
+    /// `col_y` and `col_z`, for [`State::solve`].
+    fn sort_columns(&mut self) -> SortedColumns {
+        let points = &self.obs.points;
+        // The spread only chooses the axis (any axis gives the same pairs): `if v < lo` is one instruction where
+        // `f64::min` adds NaN handling, and a NaN coordinate is simply passed over by either.
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for &k in &self.cols {
+            let q = &points[k];
+            for c in 0..3 {
+                lo[c] = if q[c] < lo[c] { q[c] } else { lo[c] };
+                hi[c] = if q[c] > hi[c] { q[c] } else { hi[c] };
+            }
+        }
+        let axis = (0..3)
+            .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
+            .unwrap_or(0);
+        let sorted = SortedColumns::new(axis, self.cols.iter().map(|&k| points[k][axis]));
+        // Sized first and then written: three pushes a column each test for room.
+        let n = sorted.order.len();
+        for c in [&mut self.col_x, &mut self.col_y, &mut self.col_z] {
+            c.clear();
+            c.resize(n, 0.0);
+        }
+        for (((x, y), z), &(_, b)) in self
+            .col_x
+            .iter_mut()
+            .zip(self.col_y.iter_mut())
+            .zip(self.col_z.iter_mut())
+            .zip(&sorted.order)
+        {
+            let q = &points[self.cols[b as usize]];
+            (*x, *y, *z) = (q.x, q.y, q.z);
+        }
+        sorted
+    }
+
     /// Solves the gated assignment of `rows` (with `preds`, `gate`) to observation indices `cols`; `out` is
-    /// given the (marker, observation) pairs.
-    fn solve(&mut self, out: &mut Vec<(usize, usize)>) {
+    /// given the (marker, observation) pairs. With `sorted` (made by [`State::sort_columns`] for these columns)
+    /// each row tries only the columns near it along the sorted axis; without, every column.
+    fn solve(&mut self, out: &mut Vec<(usize, usize)>, sorted: Option<&SortedColumns>) {
         out.clear();
         let (nr, nc) = (self.rows.len(), self.cols.len());
         if nr == 0 || nc == 0 {
@@ -585,6 +627,49 @@ impl State<'_> {
         // Only the allowed pairs, for the assigner: a prediction has one or two points within its gate.
         self.allowed.clear();
         let bonus = self.opts.fragment_bonus.max(1e-3);
+        match sorted {
+            Some(sorted) => self.allow_near(sorted, bonus),
+            None => self.allow_all(bonus),
+        }
+        self.assigner
+            .assign_pairs_into(nr, nc, &self.allowed, &self.gate, &mut self.assignment);
+        for (a, col) in self.assignment.iter().enumerate() {
+            if let Some(b) = *col {
+                out.push((self.rows[a], self.cols[b]));
+            }
+        }
+    }
+
+    /// The pair of row `a` (marker `i`, gate `g`) with column `b` for [`State::solve`], pushed to `allowed` when
+    /// allowed, given their squared distance `d2`: the row's limit is `lim` (its gate over the fragment bonus), and
+    /// `lim2` its square with a margin. Nearly every pair lies far outside the gate: those are ruled out on the
+    /// squared distance, and the root (the cost) is taken only for the rest. The margin is far above rounding, so a
+    /// pair whose rounded root is under `lim` is never ruled out, and the exact test decides.
+    #[allow(clippy::too_many_arguments)] // one pair's figures, passed as they are in the loops that call it
+    #[inline(always)]
+    fn allow(
+        &self,
+        allowed: &mut Vec<(usize, usize, f64)>,
+        (a, i, b): (usize, usize, usize),
+        d2: f64,
+        lim: f64,
+        lim2: f64,
+        g: f64,
+    ) {
+        if d2 > lim2 {
+            return;
+        }
+        let d = d2.sqrt();
+        if d < lim {
+            let c = self.fragment_cost(i, self.cols[b], d, g);
+            if c.is_finite() && c < g {
+                allowed.push((a, b, c));
+            }
+        }
+    }
+
+    /// [`State::solve`]'s allowed pairs by a scan of every column for every row.
+    fn allow_all(&mut self, bonus: f64) {
         // Every row scans every column: read the columns' points from three short runs, not through `cols` into
         // the whole trial's points each time (the same coordinates, so the same distances to the bit).
         self.col_x.clear();
@@ -596,21 +681,25 @@ impl State<'_> {
             self.col_y.push(q.y);
             self.col_z.push(q.z);
         }
-        self.dist2.clear();
-        self.dist2.resize(nc, 0.0);
-        for (a, &i) in self.rows.iter().enumerate() {
-            let (p, g) = (self.preds[a], self.gate[a]);
+        // Taken out while the rows are scanned, so that the scan may read the rest of the state.
+        let mut allowed = std::mem::take(&mut self.allowed);
+        let mut dist2 = std::mem::take(&mut self.dist2);
+        dist2.clear();
+        dist2.resize(self.cols.len(), 0.0);
+        for (a, ((&i, p), &g)) in self
+            .rows
+            .iter()
+            .zip(&self.preds)
+            .zip(&self.gate)
+            .enumerate()
+        {
             let lim = g / bonus;
-            // Nearly every pair lies far outside the gate: rule those out on the squared distance, and take the
-            // root (the cost) only for the rest. The margin is far above rounding, so a pair whose rounded root
-            // is under `lim` is never ruled out, and the exact test below decides as before.
             let lim2 = lim * lim * (1.0 + 1e-9);
             // All of the row's squared distances first, without a branch (deciding pair by pair which to keep was
             // a mispredicted branch on every column): `(dx² + dy²) + dz²` in that order is exactly what
             // nalgebra's `(q - p).norm_squared()` computes for a 3-vector (it adds that to 0.0, which changes no
             // bit of a non-negative sum or a NaN), and there is no fused multiply-add without target flags.
-            for (((d2, &x), &y), &z) in self
-                .dist2
+            for (((d2, &x), &y), &z) in dist2
                 .iter_mut()
                 .zip(&self.col_x)
                 .zip(&self.col_y)
@@ -619,30 +708,63 @@ impl State<'_> {
                 let (dx, dy, dz) = (x - p.x, y - p.y, z - p.z);
                 *d2 = (dx * dx + dy * dy) + dz * dz;
             }
-            // Then the few under the limit (a rarely taken branch, so a well predicted one). Testing dx² alone
-            // first, as this loop once did, never changed an outcome: the squared distance is dx² plus
-            // non-negative terms, so it is over `lim2` whenever dx² is, rounding included.
-            for (b, &d2) in self.dist2.iter().enumerate() {
-                if d2 > lim2 {
-                    continue;
-                }
-                let d = d2.sqrt();
-                if d < lim {
-                    let k = self.cols[b];
-                    let c = self.fragment_cost(i, k, d, g);
-                    if c.is_finite() && c < g {
-                        self.allowed.push((a, b, c));
-                    }
-                }
+            // Then the few under the limit (a rarely taken branch, so a well predicted one).
+            for (b, &d2) in dist2.iter().enumerate() {
+                self.allow(&mut allowed, (a, i, b), d2, lim, lim2, g);
             }
         }
-        self.assigner
-            .assign_pairs_into(nr, nc, &self.allowed, &self.gate, &mut self.assignment);
-        for (a, col) in self.assignment.iter().enumerate() {
-            if let Some(b) = *col {
-                out.push((self.rows[a], self.cols[b]));
+        self.allowed = allowed;
+        self.dist2 = dist2;
+    }
+
+    /// [`State::solve`]'s allowed pairs, each row trying only the columns of `sorted` near it on the sorted axis:
+    /// the same pairs as [`State::allow_all`], in the same order.
+    fn allow_near(&mut self, sorted: &SortedColumns, bonus: f64) {
+        // Taken out while the rows are scanned, so that the scan may read the rest of the state.
+        let mut allowed = std::mem::take(&mut self.allowed);
+        let n = sorted.order.len();
+        let (xs, ys, zs) = (&self.col_x[..n], &self.col_y[..n], &self.col_z[..n]);
+        for (a, ((&i, p), &g)) in self
+            .rows
+            .iter()
+            .zip(&self.preds)
+            .zip(&self.gate)
+            .enumerate()
+        {
+            let lim = g / bonus;
+            let lim2 = lim * lim * (1.0 + 1e-9);
+            // Only the columns whose coordinate along the axis is within `lim` of the prediction's can pass: the
+            // squared distance is at least that coordinate's difference squared, rounding included. The reach is
+            // a little more than `lim`, so that a column out of reach is over `lim2` by far more than rounding;
+            // with a limit so small that its square could be subnormal, every column is tried.
+            let reach = if lim >= 1e-150 {
+                lim * (1.0 + 1e-6)
+            } else {
+                f64::INFINITY
+            };
+            let at = p[sorted.axis];
+            let first = allowed.len();
+            let s = sorted.first_within(at, reach);
+            for (((&x, &y), &z), &(v, b)) in xs[s..]
+                .iter()
+                .zip(&ys[s..])
+                .zip(&zs[s..])
+                .zip(&sorted.order[s..])
+            {
+                // `v` is the column's coordinate along the axis, so this is the distance's own difference there
+                // and the end of the run is exact.
+                if v - at > reach {
+                    break;
+                }
+                // `(dx² + dy²) + dz²` in that order, as in `allow_all`.
+                let (dx, dy, dz) = (x - p.x, y - p.y, z - p.z);
+                let d2 = (dx * dx + dy * dy) + dz * dz;
+                self.allow(&mut allowed, (a, i, b as usize), d2, lim, lim2, g);
             }
+            // The row's pairs by column, as a scan of all columns in turn lists them.
+            allowed[first..].sort_unstable_by_key(|e| e.1);
         }
+        self.allowed = allowed;
     }
 
     /// Where marker `i` should be in frame `f` given its group mates already assigned there, and the gate.
@@ -682,6 +804,83 @@ impl State<'_> {
         }
         let t = kabsch(src, dst)?;
         Some((t * model.reference[i], self.opts.template_gate_mm))
+    }
+}
+
+/// A frame's columns sorted by their coordinate along one axis, for a row to find the run of those whose
+/// coordinate is near its own without trying the others.
+struct SortedColumns {
+    axis: usize,
+    /// (coordinate, column) by ascending coordinate, the column an index into [`State::cols`]. A column whose
+    /// coordinate is NaN is left out: its distance to anything is NaN, which no limit admits.
+    order: Vec<(f64, u32)>,
+    /// Where a run starts, roughly, found in one step instead of a bisection: the coordinates' span cut into as
+    /// many equal buckets as there are columns, bucket `t` starting at `base + t * width`, and `start[t]` the
+    /// first position at or above that start. A hint only: [`SortedColumns::first_within`] is exact whatever it
+    /// says.
+    base: f64,
+    scale: f64,
+    start: Vec<u32>,
+}
+
+impl SortedColumns {
+    /// Sorts the columns by their coordinates `coord` (in column order).
+    fn new(axis: usize, coord: impl ExactSizeIterator<Item = f64>) -> Self {
+        let mut order: Vec<(f64, u32)> = Vec::with_capacity(coord.len());
+        order.extend(
+            coord
+                .enumerate()
+                .filter(|x| !x.1.is_nan())
+                .map(|(b, v)| (v, b as u32)),
+        );
+        order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+        let buckets = order.len().max(1);
+        let (base, top) = match (order.first(), order.last()) {
+            (Some(a), Some(b)) => (a.0, b.0),
+            _ => (0.0, 0.0),
+        };
+        let width = (top - base) / buckets as f64;
+        // An empty span (or an infinite one) makes every hint the first column: still exact, only slower.
+        let (width, scale) = if width.is_finite() && width > 0.0 {
+            (width, 1.0 / width)
+        } else {
+            (f64::INFINITY, 0.0)
+        };
+        let mut start = Vec::with_capacity(buckets + 1);
+        let mut at = 0;
+        start.push(0);
+        for t in 1..=buckets {
+            let from = base + t as f64 * width;
+            while at < order.len() && order[at].0 < from {
+                at += 1;
+            }
+            start.push(at as u32);
+        }
+        SortedColumns {
+            axis,
+            order,
+            base,
+            scale,
+            start,
+        }
+    }
+
+    /// The first position whose rounded difference `coordinate - at` is not under `-reach`: the start of the run
+    /// whose differences lie within `-reach..=reach`. The difference never decreases as the coordinate grows, so the
+    /// positions before it are exactly those under `-reach`. With `at` or `reach` NaN, 0.
+    fn first_within(&self, at: f64, reach: f64) -> usize {
+        let below = |s: usize| self.order[s].0 - at < -reach;
+        // The hint: the bucket of `at - reach` (a saturating conversion, 0 for NaN).
+        let t = (((at - reach - self.base) * self.scale) as usize).min(self.start.len() - 1);
+        let mut s = self.start[t] as usize;
+        if s > 0 && !below(s - 1) {
+            // The hint is past the start (only by rounding at a bucket's edge): bisect what lies before it.
+            return self.order[..s].partition_point(|x| x.0 - at < -reach);
+        }
+        while s < self.order.len() && below(s) {
+            s += 1;
+        }
+        s
     }
 }
 
@@ -1758,6 +1957,85 @@ mod tests {
             &LeftoverOptions::default(),
         );
         assert_eq!(names, vec![Some(0), None, None]);
+    }
+
+    /// Where the run within `reach` of `at` starts and ends, by testing every coordinate.
+    fn run_by_scan(coord: &[f64], at: f64, reach: f64) -> (usize, usize) {
+        let sorted = SortedColumns::new(0, coord.iter().copied());
+        let o = &sorted.order;
+        let lo = o.iter().take_while(|x| x.0 - at < -reach).count();
+        let hi = lo + o[lo..].iter().take_while(|x| !(x.0 - at > reach)).count();
+        (lo, hi)
+    }
+
+    fn run_by_hint(coord: &[f64], at: f64, reach: f64) -> (usize, usize) {
+        let sorted = SortedColumns::new(0, coord.iter().copied());
+        let lo = sorted.first_within(at, reach);
+        let o = &sorted.order;
+        (
+            lo,
+            lo + o[lo..].iter().take_while(|x| !(x.0 - at > reach)).count(),
+        )
+    }
+
+    #[test]
+    fn sorted_columns_leave_out_nan_and_find_runs_at_their_edges() {
+        let coord = [30.0, f64::NAN, -5.0, 12.5, 12.5, 100.0, 0.0];
+        let sorted = SortedColumns::new(1, coord.iter().copied());
+        let cols: Vec<u32> = sorted.order.iter().map(|x| x.1).collect();
+        assert_eq!(cols[0], 2);
+        assert_eq!(cols[5], 5);
+        assert!(!cols.contains(&1));
+        assert!(sorted.order.windows(2).all(|w| w[0].0 <= w[1].0));
+        // A run whose ends fall exactly on coordinates keeps them; NaN or infinite queries; empty and single
+        // frames; every coordinate the same (no span to cut into buckets); infinite coordinates.
+        let cases: [&[f64]; 5] = [
+            &coord,
+            &[],
+            &[7.0],
+            &[4.0, 4.0, 4.0],
+            &[f64::NEG_INFINITY, 1.0, 2.0, f64::INFINITY],
+        ];
+        for c in cases {
+            for at in [
+                -10.0,
+                -5.0,
+                0.0,
+                4.0,
+                7.0,
+                12.5,
+                17.5,
+                100.0,
+                1e9,
+                f64::NAN,
+                f64::INFINITY,
+            ] {
+                for reach in [0.0, 5.0, 7.5, 1e12, f64::INFINITY, f64::NAN] {
+                    assert_eq!(
+                        run_by_hint(c, at, reach),
+                        run_by_scan(c, at, reach),
+                        "{c:?} {at} {reach}"
+                    );
+                }
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn sorted_columns_find_the_run_a_scan_finds(
+            coord in proptest::collection::vec(-2000.0f64..2000.0, 0..60),
+            at in -2500.0f64..2500.0,
+            reach in 0.0f64..400.0,
+            // Queries on a coordinate's bucket edge, where the hint may be off by rounding.
+            edge in proptest::option::of(0usize..60),
+        ) {
+            let at = match edge {
+                Some(e) if e < coord.len() => coord[e] + reach,
+                _ => at,
+            };
+            proptest::prop_assert_eq!(run_by_hint(&coord, at, reach), run_by_scan(&coord, at, reach));
+        }
     }
 
     #[test]
