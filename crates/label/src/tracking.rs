@@ -1000,23 +1000,28 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
             }
         }
     }
-    let cost = |holder: &[u32],
-                held: &[usize],
-                g: usize,
-                i: usize,
-                skip: &[usize],
-                sample: &[usize]|
+    // The neighbours a cost reads, `skip` left out once per call rather than tested in every frame (the same
+    // neighbours in the same order, so the same sum), in a buffer kept from call to call.
+    let mut reads: Vec<(usize, f64, f64)> = Vec::new();
+    let mut cost = |holder: &[u32],
+                    held: &[usize],
+                    g: usize,
+                    i: usize,
+                    skip: &[usize],
+                    sample: &[usize]|
      -> (f64, usize) {
+        reads.clear();
+        reads.extend(near[i].iter().filter(|x| !skip.contains(&x.0)));
         let (mut c, mut cnt) = (0.0, 0);
         for &f in sample {
             let Some(p) = point_of(g, f) else { continue };
-            for &(k, mean, tol) in &near[i] {
-                // The cheap test first: an empty slot or g's own is passed over whatever `skip` says.
-                let h = holder[f * n + k];
-                if h == NO_FRAGMENT || h as usize == g || skip.contains(&k) {
+            let (holder, held) = (&holder[f * n..(f + 1) * n], &held[f * n..(f + 1) * n]);
+            for &(k, mean, tol) in &reads {
+                let h = holder[k];
+                if h == NO_FRAGMENT || h as usize == g {
                     continue;
                 }
-                if let Some(&q) = obs.points.get(held[f * n + k]) {
+                if let Some(&q) = obs.points.get(held[k]) {
                     c += ((p - q).norm() - mean).abs() / tol;
                     cnt += 1;
                 }
