@@ -815,9 +815,9 @@ struct SortedColumns {
     /// coordinate is NaN is left out: its distance to anything is NaN, which no limit admits.
     order: Vec<(f64, u32)>,
     /// Where a run starts, roughly, found in one step instead of a bisection: the coordinates' span cut into as
-    /// many equal buckets as there are columns, bucket `t` starting at `base + t * width`, and `start[t]` the
-    /// first position at or above that start. A hint only: [`SortedColumns::first_within`] is exact whatever it
-    /// says.
+    /// many equal buckets as there are columns, the bucket of `v` being `(v - base) * scale` rounded down (the
+    /// last taking the top), and `start[t]` the first position in bucket `t` or after it. A hint only:
+    /// [`SortedColumns::first_within`] is exact whatever it says.
     base: f64,
     scale: f64,
     start: Vec<u32>,
@@ -826,35 +826,56 @@ struct SortedColumns {
 impl SortedColumns {
     /// Sorts the columns by their coordinates `coord` (in column order).
     fn new(axis: usize, coord: impl ExactSizeIterator<Item = f64>) -> Self {
-        let mut order: Vec<(f64, u32)> = Vec::with_capacity(coord.len());
-        order.extend(
+        let mut by_column: Vec<(f64, u32)> = Vec::with_capacity(coord.len());
+        by_column.extend(
             coord
                 .enumerate()
                 .filter(|x| !x.1.is_nan())
                 .map(|(b, v)| (v, b as u32)),
         );
-        order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
-        let buckets = order.len().max(1);
-        let (base, top) = match (order.first(), order.last()) {
-            (Some(a), Some(b)) => (a.0, b.0),
-            _ => (0.0, 0.0),
-        };
+        let n = by_column.len();
+        let buckets = n.max(1);
+        let (mut base, mut top) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &(v, _) in &by_column {
+            base = if v < base { v } else { base };
+            top = if v > top { v } else { top };
+        }
         let width = (top - base) / buckets as f64;
-        // An empty span (or an infinite one) makes every hint the first column: still exact, only slower.
-        let (width, scale) = if width.is_finite() && width > 0.0 {
-            (width, 1.0 / width)
+        // An empty span (or an infinite one) puts every column in the first bucket: still exact, only slower.
+        let scale = if width.is_finite() && width > 0.0 {
+            1.0 / width
         } else {
-            (f64::INFINITY, 0.0)
+            0.0
         };
-        let mut start = Vec::with_capacity(buckets + 1);
-        let mut at = 0;
-        start.push(0);
-        for t in 1..=buckets {
-            let from = base + t as f64 * width;
-            while at < order.len() && order[at].0 < from {
-                at += 1;
+        // The columns are sorted by distributing them into the buckets, which hold about one each, and sorting
+        // what each bucket holds: the bucket never decreases as the coordinate grows (each step of it rounds
+        // monotonically), so that is the order of the coordinates. A sort of the whole was most of the cost.
+        let bucket = |v: f64| (((v - base) * scale) as usize).min(buckets - 1);
+        let mut start = vec![0u32; buckets + 1];
+        for &(v, _) in &by_column {
+            start[bucket(v) + 1] += 1;
+        }
+        for t in 0..buckets {
+            start[t + 1] += start[t];
+        }
+        let mut order = vec![(0.0, 0); n];
+        for &x in &by_column {
+            let t = bucket(x.0);
+            order[start[t] as usize] = x;
+            start[t] += 1;
+        }
+        // Each bucket's entry now holds the next one's start: moved back one place.
+        start.copy_within(0..buckets, 1);
+        start[0] = 0;
+        // An insertion sort of the whole moves each column only within its bucket.
+        for s in 1..n {
+            let x = order[s];
+            let mut t = s;
+            while t > 0 && order[t - 1].0 > x.0 {
+                order[t] = order[t - 1];
+                t -= 1;
             }
-            start.push(at as u32);
+            order[t] = x;
         }
         SortedColumns {
             axis,
@@ -2040,6 +2061,22 @@ mod tests {
                 _ => at,
             };
             proptest::prop_assert_eq!(run_by_hint(&coord, at, reach), run_by_scan(&coord, at, reach));
+        }
+
+        #[test]
+        fn sorted_columns_are_every_column_with_a_coordinate_in_order(
+            // Few distinct values, for ties and crowded buckets; NaN among them.
+            coord in proptest::collection::vec(proptest::sample::select(vec![
+                -3.0, 0.0, 0.5, 1.0, 1.0 + 1e-12, 2.0, 250.0, f64::NAN,
+            ]), 0..40),
+        ) {
+            let sorted = SortedColumns::new(2, coord.iter().copied());
+            proptest::prop_assert!(sorted.order.windows(2).all(|w| w[0].0 <= w[1].0));
+            let mut cols: Vec<u32> = sorted.order.iter().map(|x| x.1).collect();
+            cols.sort_unstable();
+            let want: Vec<u32> = (0..coord.len() as u32).filter(|&b| !coord[b as usize].is_nan()).collect();
+            proptest::prop_assert_eq!(cols, want);
+            proptest::prop_assert!(sorted.order.iter().all(|x| x.0 == coord[x.1 as usize]));
         }
     }
 
