@@ -112,10 +112,6 @@ impl Assigner {
         if rows == 0 || cols == 0 || gate.len() < rows {
             return;
         }
-        // Union-find over rows (0..rows) and columns (rows..rows+cols).
-        let n = rows + cols;
-        self.parent.clear();
-        self.parent.extend(0..n);
         self.row_deg.clear();
         self.row_deg.resize(rows, 0);
         self.col_deg.clear();
@@ -125,7 +121,6 @@ impl Assigner {
             self.row_deg[i] += 1;
             self.col_deg[j] += 1;
             out[i] = Some(j);
-            union(&mut self.parent, i, rows + j);
         }
         let mut degree_one = true;
         for i in 0..rows {
@@ -139,6 +134,13 @@ impl Assigner {
             return;
         }
         out.iter_mut().for_each(|o| *o = None);
+        // Union-find over rows (0..rows) and columns (rows..rows+cols), only when the fast path does not answer.
+        let n = rows + cols;
+        self.parent.clear();
+        self.parent.extend(0..n);
+        for &(i, j, _) in pairs {
+            union(&mut self.parent, i, rows + j);
+        }
         self.root_to_comp.clear();
         self.root_to_comp.resize(n, usize::MAX);
         let mut ncomp = 0;
