@@ -994,19 +994,7 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
     let frag_obs = obs.by_fragment(nf);
     // Neighbours with their expected distance and tolerance.
     let near = model.neighbour_pairs();
-    let point_of = |g: usize, f: usize| -> Option<Point3<f64>> {
-        let list = &frag_obs[g];
-        // A fragment cut from a trajectory has one point in each frame of its span: the point is at its offset.
-        let first = list.first()?.0;
-        if let Some(&(at, k)) = f.checked_sub(first).and_then(|d| list.get(d))
-            && at == f
-        {
-            return Some(obs.points[k]);
-        }
-        list.binary_search_by_key(&f, |x| x.0)
-            .ok()
-            .map(|x| obs.points[list[x].1])
-    };
+    let point_of = |g: usize, f: usize| observed_in(&frag_obs[g], f).map(|k| obs.points[k]);
     // Which fragment holds each marker in each frame, and its observation there (`held`; a fragment is one
     // trajectory's piece, one point a frame): the cost below reads a neighbour's point in every sampled frame for
     // every template neighbour, and finding it with `point_of` in the holder's list each time was a third of
@@ -1274,6 +1262,29 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
         }
     }
     changed
+}
+
+/// The observation in frame `f` of a fragment whose (frame, observation) list is `list`, in frame order. Read for
+/// every sampled frame of every cost in [`refine_fragments`]: the common case is inlined there, the search kept
+/// out of line.
+#[inline(always)]
+fn observed_in(list: &[(usize, usize)], f: usize) -> Option<usize> {
+    // A fragment cut from a trajectory has one point in each frame of its span: the point is at its offset.
+    let first = list.first()?.0;
+    if let Some(&(at, k)) = f.checked_sub(first).and_then(|d| list.get(d))
+        && at == f
+    {
+        return Some(k);
+    }
+    observed_in_gapped(list, f)
+}
+
+/// [`observed_in`] for a fragment with frames missing in its span (or a frame outside it).
+#[inline(never)]
+fn observed_in_gapped(list: &[(usize, usize)], f: usize) -> Option<usize> {
+    list.binary_search_by_key(&f, |x| x.0)
+        .ok()
+        .map(|x| list[x].1)
 }
 
 /// Options of [`name_leftovers`].
