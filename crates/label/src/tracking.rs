@@ -578,8 +578,8 @@ impl State<'_> {
         }
     }
 
-    /// `cols` sorted along the axis of their widest spread, their points gathered in that order into `col_x`,
-    /// `col_y` and `col_z`, for [`State::solve`].
+    /// `cols` sorted along the axis of their widest spread, with their points gathered in that order, for
+    /// [`State::solve`].
     fn sort_columns(&mut self) -> SortedColumns {
         let points = &self.obs.points;
         // The spread only chooses the axis (any axis gives the same pairs): `if v < lo` is one instruction where
@@ -595,23 +595,14 @@ impl State<'_> {
         let axis = (0..3)
             .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
             .unwrap_or(0);
-        let sorted = SortedColumns::new(axis, self.cols.iter().map(|&k| points[k][axis]));
-        // Sized first and then written: three pushes a column each test for room.
-        let n = sorted.order.len();
-        for c in [&mut self.col_x, &mut self.col_y, &mut self.col_z] {
-            c.clear();
-            c.resize(n, 0.0);
-        }
-        for (((x, y), z), &(_, b)) in self
-            .col_x
-            .iter_mut()
-            .zip(self.col_y.iter_mut())
-            .zip(self.col_z.iter_mut())
-            .zip(&sorted.order)
-        {
-            let q = &points[self.cols[b as usize]];
-            (*x, *y, *z) = (q.x, q.y, q.z);
-        }
+        let mut sorted = SortedColumns::new(axis, self.cols.iter().map(|&k| points[k][axis]));
+        sorted.point.clear();
+        sorted.point.extend(
+            sorted
+                .order
+                .iter()
+                .map(|&(_, b)| points[self.cols[b as usize]]),
+        );
         sorted
     }
 
@@ -723,7 +714,7 @@ impl State<'_> {
         // Taken out while the rows are scanned, so that the scan may read the rest of the state.
         let mut allowed = std::mem::take(&mut self.allowed);
         let n = sorted.order.len();
-        let (xs, ys, zs) = (&self.col_x[..n], &self.col_y[..n], &self.col_z[..n]);
+        let point = &sorted.point[..n];
         for (a, ((&i, p), &g)) in self
             .rows
             .iter()
@@ -745,19 +736,14 @@ impl State<'_> {
             let at = p[sorted.axis];
             let first = allowed.len();
             let s = sorted.first_within(at, reach);
-            for (((&x, &y), &z), &(v, b)) in xs[s..]
-                .iter()
-                .zip(&ys[s..])
-                .zip(&zs[s..])
-                .zip(&sorted.order[s..])
-            {
+            for (q, &(v, b)) in point[s..].iter().zip(&sorted.order[s..]) {
                 // `v` is the column's coordinate along the axis, so this is the distance's own difference there
                 // and the end of the run is exact.
                 if v - at > reach {
                     break;
                 }
                 // `(dx² + dy²) + dz²` in that order, as in `allow_all`.
-                let (dx, dy, dz) = (x - p.x, y - p.y, z - p.z);
+                let (dx, dy, dz) = (q.x - p.x, q.y - p.y, q.z - p.z);
                 let d2 = (dx * dx + dy * dy) + dz * dz;
                 self.allow(&mut allowed, (a, i, b as usize), d2, lim, lim2, g);
             }
@@ -821,6 +807,9 @@ struct SortedColumns {
     base: f64,
     scale: f64,
     start: Vec<u32>,
+    /// Each position's point, gathered in sorted order so that a row's run reads one short stretch (filled by
+    /// [`State::sort_columns`]).
+    point: Vec<Point3<f64>>,
 }
 
 impl SortedColumns {
@@ -883,6 +872,7 @@ impl SortedColumns {
             base,
             scale,
             start,
+            point: Vec::new(),
         }
     }
 
