@@ -475,27 +475,30 @@ impl State<'_> {
 
     fn after_pass1(&mut self, f: usize, r: Range<usize>, m: usize, last_attempt: &mut usize) {
         let n = self.n;
-        // Pass 2: the others, segment-rigidly.
+        // Pass 2: the others, segment-rigidly, among the points left.
+        self.cols.clear();
+        for k in r.clone() {
+            if self.labels[k].is_none() {
+                self.cols.push(k);
+            }
+        }
         self.rows.clear();
         self.preds.clear();
         self.gate.clear();
-        for i in 0..n {
-            if self.pos[f * n + i].is_some() {
-                continue;
-            }
-            if let Some((p, g)) = self.segment_prediction(f, i) {
-                self.rows.push(i);
-                self.preds.push(p);
-                self.gate.push(g);
+        // With no point left no prediction can be given one: their rigid fits are skipped.
+        if !self.cols.is_empty() {
+            for i in 0..n {
+                if self.pos[f * n + i].is_some() {
+                    continue;
+                }
+                if let Some((p, g)) = self.segment_prediction(f, i) {
+                    self.rows.push(i);
+                    self.preds.push(p);
+                    self.gate.push(g);
+                }
             }
         }
         if !self.rows.is_empty() {
-            self.cols.clear();
-            for k in r.clone() {
-                if self.labels[k].is_none() {
-                    self.cols.push(k);
-                }
-            }
             // Few rows (the markers not held), among the points left: a scan of all columns costs less than
             // sorting them.
             let mut newly = std::mem::take(&mut self.pairs);
