@@ -717,7 +717,7 @@ impl State<'_> {
         // Taken out while the rows are scanned, so that the scan may read the rest of the state.
         let mut allowed = std::mem::take(&mut self.allowed);
         let n = sorted.order.len();
-        let point = &sorted.point[..n];
+        let (order, point) = (&sorted.order[..n], &sorted.point[..n]);
         for (a, ((&i, p), &g)) in self
             .rows
             .iter()
@@ -739,7 +739,8 @@ impl State<'_> {
             let at = p[sorted.axis];
             let first = allowed.len();
             let s = sorted.first_within(at, reach);
-            for (q, &(v, b)) in point[s..].iter().zip(&sorted.order[s..]) {
+            for s in s..n {
+                let ((v, b), q) = (order[s], &point[s]);
                 // `v` is the column's coordinate along the axis, so this is the distance's own difference there
                 // and the end of the run is exact.
                 if v - at > reach {
@@ -751,7 +752,9 @@ impl State<'_> {
                 self.allow(&mut allowed, (a, i, b as usize), d2, lim, lim2, g);
             }
             // The row's pairs by column, as a scan of all columns in turn lists them.
-            allowed[first..].sort_unstable_by_key(|e| e.1);
+            if allowed.len() > first + 1 {
+                allowed[first..].sort_unstable_by_key(|e| e.1);
+            }
         }
         self.allowed = allowed;
     }
@@ -884,8 +887,9 @@ impl SortedColumns {
     /// positions before it are exactly those under `-reach`. With `at` or `reach` NaN, 0.
     fn first_within(&self, at: f64, reach: f64) -> usize {
         let below = |s: usize| self.order[s].0 - at < -reach;
-        // The hint: the bucket of `at - reach` (a saturating conversion, 0 for NaN).
-        let t = (((at - reach - self.base) * self.scale) as usize).min(self.start.len() - 1);
+        // The hint: the bucket of `at - reach` (a saturating conversion, 0 for NaN; a signed one is the cheaper).
+        let t = (((at - reach - self.base) * self.scale) as i64)
+            .clamp(0, self.start.len() as i64 - 1) as usize;
         let mut s = self.start[t] as usize;
         if s > 0 && !below(s - 1) {
             // The hint is past the start (only by rounding at a bucket's edge): bisect what lies before it.
