@@ -1359,8 +1359,15 @@ pub fn name_leftovers(
                 .filter(|&j| j != i)
                 .map(|j| ((model.reference[j] - model.reference[i]).norm(), j))
                 .collect();
-            o.sort_by(|a, b| a.0.total_cmp(&b.0));
-            o.into_iter().take(10).map(|x| x.1).collect()
+            // The ten nearest in order, ties by index as a stable sort by distance leaves them: ordered by
+            // (distance, index), all are in that same order, and only the first ten need sorting.
+            let by = |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+            if o.len() > 10 {
+                o.select_nth_unstable_by(10, by);
+                o.truncate(10);
+            }
+            o.sort_unstable_by(by);
+            o.into_iter().map(|x| x.1).collect()
         })
         .collect();
     // The predicted position and the gate it comes with: the rigid group's fit, else (across joints, looser) the
@@ -1479,8 +1486,8 @@ pub fn name_leftovers(
                 .then(|| list[list.len() - 2])
                 .filter(|x| x.0 + 1 == f1)
                 .map(|x| x.1);
-            for i in 0..n {
-                if holder[fm * n + i] != usize::MAX {
+            for (i, &h) in holder[fm * n..(fm + 1) * n].iter().enumerate() {
+                if h != usize::MAX {
                     continue;
                 }
                 // Continuity: the fragment starts where the name, held just before, was heading (or ends where the
