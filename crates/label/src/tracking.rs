@@ -448,8 +448,14 @@ impl State<'_> {
             self.corrected.clear();
             self.corrected.extend_from_slice(&self.preds);
             for (a, &i) in self.rows.iter().enumerate() {
+                // The marker's own residual first, then its group's in order: the sums a chain of the two would
+                // give, without the chained iterator's test, at every step, of which part it is in.
                 let (mut sum, mut cnt) = (nalgebra::Vector3::zeros(), 0);
-                for &k in std::iter::once(&i).chain(self.model.groups[i].iter()) {
+                if let Some(v) = resid[i] {
+                    sum += v;
+                    cnt += 1;
+                }
+                for &k in &self.model.groups[i] {
                     if let Some(v) = resid[k] {
                         sum += v;
                         cnt += 1;
