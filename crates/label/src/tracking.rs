@@ -587,8 +587,7 @@ impl State<'_> {
         }
     }
 
-    /// `cols` sorted along the axis of their widest spread, with their points gathered in that order, for
-    /// [`State::solve`].
+    /// `cols` sorted along the axis of their widest spread, for [`State::solve`].
     fn sort_columns(&mut self) -> SortedColumns {
         let points = &self.obs.points;
         // The spread only chooses the axis (any axis gives the same pairs): `if v < lo` is one instruction where
@@ -604,15 +603,11 @@ impl State<'_> {
         let axis = (0..3)
             .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
             .unwrap_or(0);
-        let mut sorted = SortedColumns::new(axis, self.cols.iter().map(|&k| points[k][axis]));
-        sorted.point.clear();
-        sorted.point.extend(
-            sorted
-                .order
-                .iter()
-                .map(|&(_, b)| points[self.cols[b as usize]]),
-        );
-        sorted
+        SortedColumns::new(
+            axis,
+            self.cols.iter().map(|&k| points[k]),
+            (lo[axis], hi[axis]),
+        )
     }
 
     /// Solves the gated assignment of `rows` (with `preds`, `gate`) to observation indices `cols`; `out` is
@@ -819,28 +814,20 @@ struct SortedColumns {
     base: f64,
     scale: f64,
     start: Vec<u32>,
-    /// Each position's point, gathered in sorted order so that a row's run reads one short stretch (filled by
-    /// [`State::sort_columns`]).
+    /// Each position's point, in sorted order so that a row's run reads one short stretch.
     point: Vec<Point3<f64>>,
 }
 
 impl SortedColumns {
-    /// Sorts the columns by their coordinates `coord` (in column order).
-    fn new(axis: usize, coord: impl ExactSizeIterator<Item = f64>) -> Self {
-        let mut by_column: Vec<(f64, u32)> = Vec::with_capacity(coord.len());
-        by_column.extend(
-            coord
-                .enumerate()
-                .filter(|x| !x.1.is_nan())
-                .map(|(b, v)| (v, b as u32)),
-        );
-        let n = by_column.len();
-        let buckets = n.max(1);
-        let (mut base, mut top) = (f64::INFINITY, f64::NEG_INFINITY);
-        for &(v, _) in &by_column {
-            base = if v < base { v } else { base };
-            top = if v > top { v } else { top };
-        }
+    /// Sorts the columns, given by their points (in column order), by their coordinate along `axis`; `span` is
+    /// the least and the greatest of those coordinates that are not NaN.
+    fn new(
+        axis: usize,
+        points: impl ExactSizeIterator<Item = Point3<f64>>,
+        span: (f64, f64),
+    ) -> Self {
+        let buckets = points.len().max(1);
+        let (base, top) = span;
         let width = (top - base) / buckets as f64;
         // An empty span (or an infinite one) puts every column in the first bucket: still exact, only slower.
         let scale = if width.is_finite() && width > 0.0 {
@@ -853,30 +840,37 @@ impl SortedColumns {
         // monotonically), so that is the order of the coordinates. A sort of the whole was most of the cost.
         let bucket = |v: f64| (((v - base) * scale) as usize).min(buckets - 1);
         let mut start = vec![0u32; buckets + 1];
-        for &(v, _) in &by_column {
-            start[bucket(v) + 1] += 1;
+        let mut by_column: Vec<(Point3<f64>, u32, u32)> = Vec::with_capacity(points.len());
+        for (b, q) in points.enumerate() {
+            if !q[axis].is_nan() {
+                let t = bucket(q[axis]);
+                start[t + 1] += 1;
+                by_column.push((q, b as u32, t as u32));
+            }
         }
         for t in 0..buckets {
             start[t + 1] += start[t];
         }
+        let n = by_column.len();
         let mut order = vec![(0.0, 0); n];
-        for &x in &by_column {
-            let t = bucket(x.0);
-            order[start[t] as usize] = x;
-            start[t] += 1;
+        let mut point = vec![Point3::origin(); n];
+        for &(q, b, t) in &by_column {
+            let s = start[t as usize] as usize;
+            (order[s], point[s]) = ((q[axis], b), q);
+            start[t as usize] += 1;
         }
         // Each bucket's entry now holds the next one's start: moved back one place.
         start.copy_within(0..buckets, 1);
         start[0] = 0;
         // An insertion sort of the whole moves each column only within its bucket.
         for s in 1..n {
-            let x = order[s];
+            let x = (order[s], point[s]);
             let mut t = s;
-            while t > 0 && order[t - 1].0 > x.0 {
-                order[t] = order[t - 1];
+            while t > 0 && order[t - 1].0 > x.0.0 {
+                (order[t], point[t]) = (order[t - 1], point[t - 1]);
                 t -= 1;
             }
-            order[t] = x;
+            (order[t], point[t]) = x;
         }
         SortedColumns {
             axis,
@@ -884,7 +878,7 @@ impl SortedColumns {
             base,
             scale,
             start,
-            point: Vec::new(),
+            point,
         }
     }
 
@@ -2006,9 +2000,24 @@ mod tests {
         assert_eq!(names, vec![Some(0), None, None]);
     }
 
+    /// `coord` sorted as coordinates along `axis`, their span found as [`State::sort_columns`] finds it.
+    fn sorted_of(axis: usize, coord: &[f64]) -> SortedColumns {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &v in coord {
+            lo = if v < lo { v } else { lo };
+            hi = if v > hi { v } else { hi };
+        }
+        let mut at = Point3::new(1.0, -2.0, 3.0);
+        let points = coord.iter().map(move |&v| {
+            at[axis] = v;
+            at
+        });
+        SortedColumns::new(axis, points.collect::<Vec<_>>().into_iter(), (lo, hi))
+    }
+
     /// Where the run within `reach` of `at` starts and ends, by testing every coordinate.
     fn run_by_scan(coord: &[f64], at: f64, reach: f64) -> (usize, usize) {
-        let sorted = SortedColumns::new(0, coord.iter().copied());
+        let sorted = sorted_of(0, coord);
         let o = &sorted.order;
         let lo = o.iter().take_while(|x| x.0 - at < -reach).count();
         let hi = lo + o[lo..].iter().take_while(|x| !(x.0 - at > reach)).count();
@@ -2016,7 +2025,7 @@ mod tests {
     }
 
     fn run_by_hint(coord: &[f64], at: f64, reach: f64) -> (usize, usize) {
-        let sorted = SortedColumns::new(0, coord.iter().copied());
+        let sorted = sorted_of(0, coord);
         let lo = sorted.first_within(at, reach);
         let o = &sorted.order;
         (
@@ -2028,7 +2037,7 @@ mod tests {
     #[test]
     fn sorted_columns_leave_out_nan_and_find_runs_at_their_edges() {
         let coord = [30.0, f64::NAN, -5.0, 12.5, 12.5, 100.0, 0.0];
-        let sorted = SortedColumns::new(1, coord.iter().copied());
+        let sorted = sorted_of(1, &coord);
         let cols: Vec<u32> = sorted.order.iter().map(|x| x.1).collect();
         assert_eq!(cols[0], 2);
         assert_eq!(cols[5], 5);
@@ -2091,13 +2100,14 @@ mod tests {
                 -3.0, 0.0, 0.5, 1.0, 1.0 + 1e-12, 2.0, 250.0, f64::NAN,
             ]), 0..40),
         ) {
-            let sorted = SortedColumns::new(2, coord.iter().copied());
+            let sorted = sorted_of(2, &coord);
             proptest::prop_assert!(sorted.order.windows(2).all(|w| w[0].0 <= w[1].0));
             let mut cols: Vec<u32> = sorted.order.iter().map(|x| x.1).collect();
             cols.sort_unstable();
             let want: Vec<u32> = (0..coord.len() as u32).filter(|&b| !coord[b as usize].is_nan()).collect();
             proptest::prop_assert_eq!(cols, want);
             proptest::prop_assert!(sorted.order.iter().all(|x| x.0 == coord[x.1 as usize]));
+            proptest::prop_assert!(sorted.order.iter().zip(&sorted.point).all(|(x, q)| q.z == x.0 && q.x == 1.0));
         }
     }
 
