@@ -1018,16 +1018,19 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
      -> (f64, usize) {
         reads.clear();
         reads.extend(near[i].iter().filter(|x| !skip.contains(&x.0)));
+        // Both read through locals, so that the loop below keeps them in registers rather than reading them again
+        // through the closure's captures at every term.
+        let (reads, points) = (&reads[..], &obs.points[..]);
         let (mut c, mut cnt) = (0.0, 0);
         for &f in sample {
             let Some(p) = point_of(g, f) else { continue };
             let (holder, held) = (&holder[f * n..(f + 1) * n], &held[f * n..(f + 1) * n]);
-            for &(k, mean, tol) in &reads {
+            for &(k, mean, tol) in reads {
                 let h = holder[k];
                 if h == NO_FRAGMENT || h as usize == g {
                     continue;
                 }
-                if let Some(&q) = obs.points.get(held[k]) {
+                if let Some(&q) = points.get(held[k]) {
                     c += ((p - q).norm() - mean).abs() / tol;
                     cnt += 1;
                 }
