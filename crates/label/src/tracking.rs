@@ -2010,12 +2010,12 @@ mod tests {
             lo = if v < lo { v } else { lo };
             hi = if v > hi { v } else { hi };
         }
-        let mut at = Point3::new(1.0, -2.0, 3.0);
-        let points = coord.iter().map(move |&v| {
-            at[axis] = v;
-            at
-        });
-        SortedColumns::new(axis, points.collect::<Vec<_>>().into_iter(), (lo, hi))
+        let point = |v: f64| {
+            let mut q = Point3::new(1.0, -2.0, 3.0);
+            q[axis] = v;
+            q
+        };
+        SortedColumns::new(axis, coord.iter().map(|&v| point(v)), (lo, hi))
     }
 
     /// Where the run within `reach` of `at` starts and ends, by testing every coordinate.
