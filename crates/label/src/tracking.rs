@@ -2023,7 +2023,11 @@ mod tests {
         let sorted = sorted_of(0, coord);
         let o = &sorted.order;
         let lo = o.iter().take_while(|x| x.0 - at < -reach).count();
-        let hi = lo + o[lo..].iter().take_while(|x| !(x.0 - at > reach)).count();
+        let hi = lo
+            + o[lo..]
+                .iter()
+                .take_while(|x| (x.0 - at).partial_cmp(&reach) != Some(std::cmp::Ordering::Greater))
+                .count();
         (lo, hi)
     }
 
@@ -2033,7 +2037,10 @@ mod tests {
         let o = &sorted.order;
         (
             lo,
-            lo + o[lo..].iter().take_while(|x| !(x.0 - at > reach)).count(),
+            lo + o[lo..]
+                .iter()
+                .take_while(|x| (x.0 - at).partial_cmp(&reach) != Some(std::cmp::Ordering::Greater))
+                .count(),
         )
     }
 
