@@ -436,9 +436,11 @@ impl State<'_> {
         }
         self.cols.clear();
         self.cols.extend(r.clone());
+        // The frame's points sorted along one axis, once for both solves of this pass (their columns are the same).
+        let sorted = self.sort_columns();
         // The pair list is a buffer kept across frames, taken out while `set` needs the whole state.
         let mut pairs = std::mem::take(&mut self.pairs);
-        self.solve(&mut pairs);
+        self.solve(&mut pairs, Some(&sorted));
         // A segment that accelerates (or has no velocity yet, right after a boot) is predicted off by a common
         // shift, which can slide a dense cluster (a foot) by one marker. Correct each prediction by the mean
         // residual of its group, and solve again.
@@ -458,8 +460,14 @@ impl State<'_> {
             self.corrected.clear();
             self.corrected.extend_from_slice(&self.preds);
             for (a, &i) in self.rows.iter().enumerate() {
+                // The marker's own residual first, then its group's in order: the sums a chain of the two would
+                // give, without the chained iterator's test, at every step, of which part it is in.
                 let (mut sum, mut cnt) = (nalgebra::Vector3::zeros(), 0);
-                for &k in std::iter::once(&i).chain(self.model.groups[i].iter()) {
+                if let Some(v) = resid[i] {
+                    sum += v;
+                    cnt += 1;
+                }
+                for &k in &self.model.groups[i] {
                     if let Some(v) = resid[k] {
                         sum += v;
                         cnt += 1;
@@ -473,7 +481,7 @@ impl State<'_> {
             }
             if worst > 3.0 {
                 std::mem::swap(&mut self.preds, &mut self.corrected);
-                self.solve(&mut pairs);
+                self.solve(&mut pairs, Some(&sorted));
             }
         }
         for &(i, k) in &pairs {
@@ -485,29 +493,34 @@ impl State<'_> {
 
     fn after_pass1(&mut self, f: usize, r: Range<usize>, m: usize, last_attempt: &mut usize) {
         let n = self.n;
-        // Pass 2: the others, segment-rigidly.
+        // Pass 2: the others, segment-rigidly, among the points left.
+        self.cols.clear();
+        for k in r.clone() {
+            if self.labels[k].is_none() {
+                self.cols.push(k);
+            }
+        }
         self.rows.clear();
         self.preds.clear();
         self.gate.clear();
-        for i in 0..n {
-            if self.pos[f * n + i].is_some() {
-                continue;
-            }
-            if let Some((p, g)) = self.segment_prediction(f, i) {
-                self.rows.push(i);
-                self.preds.push(p);
-                self.gate.push(g);
+        // With no point left no prediction can be given one: their rigid fits are skipped.
+        if !self.cols.is_empty() {
+            for i in 0..n {
+                if self.pos[f * n + i].is_some() {
+                    continue;
+                }
+                if let Some((p, g)) = self.segment_prediction(f, i) {
+                    self.rows.push(i);
+                    self.preds.push(p);
+                    self.gate.push(g);
+                }
             }
         }
         if !self.rows.is_empty() {
-            self.cols.clear();
-            for k in r.clone() {
-                if self.labels[k].is_none() {
-                    self.cols.push(k);
-                }
-            }
+            // Few rows (the markers not held), among the points left: a scan of all columns costs less than
+            // sorting them.
             let mut newly = std::mem::take(&mut self.pairs);
-            self.solve(&mut newly);
+            self.solve(&mut newly, None);
             for &(i, k) in &newly {
                 self.set(f, i, k);
             }
@@ -586,9 +599,33 @@ impl State<'_> {
         }
     }
 
+    /// `cols` sorted along the axis of their widest spread, for [`State::solve`].
+    fn sort_columns(&mut self) -> SortedColumns {
+        let points = &self.obs.points;
+        // The spread only chooses the axis (any axis gives the same pairs): `if v < lo` is one instruction where
+        // `f64::min` adds NaN handling, and a NaN coordinate is simply passed over by either.
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for &k in &self.cols {
+            let q = &points[k];
+            for c in 0..3 {
+                lo[c] = if q[c] < lo[c] { q[c] } else { lo[c] };
+                hi[c] = if q[c] > hi[c] { q[c] } else { hi[c] };
+            }
+        }
+        let axis = (0..3)
+            .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
+            .unwrap_or(0);
+        SortedColumns::new(
+            axis,
+            self.cols.iter().map(|&k| points[k]),
+            (lo[axis], hi[axis]),
+        )
+    }
+
     /// Solves the gated assignment of `rows` (with `preds`, `gate`) to observation indices `cols`; `out` is
-    /// given the (marker, observation) pairs.
-    fn solve(&mut self, out: &mut Vec<(usize, usize)>) {
+    /// given the (marker, observation) pairs. With `sorted` (made by [`State::sort_columns`] for these columns)
+    /// each row tries only the columns near it along the sorted axis; without, every column.
+    fn solve(&mut self, out: &mut Vec<(usize, usize)>, sorted: Option<&SortedColumns>) {
         out.clear();
         let (nr, nc) = (self.rows.len(), self.cols.len());
         if nr == 0 || nc == 0 {
@@ -597,6 +634,49 @@ impl State<'_> {
         // Only the allowed pairs, for the assigner: a prediction has one or two points within its gate.
         self.allowed.clear();
         let bonus = self.opts.fragment_bonus.max(1e-3);
+        match sorted {
+            Some(sorted) => self.allow_near(sorted, bonus),
+            None => self.allow_all(bonus),
+        }
+        self.assigner
+            .assign_pairs_into(nr, nc, &self.allowed, &self.gate, &mut self.assignment);
+        for (a, col) in self.assignment.iter().enumerate() {
+            if let Some(b) = *col {
+                out.push((self.rows[a], self.cols[b]));
+            }
+        }
+    }
+
+    /// The pair of row `a` (marker `i`, gate `g`) with column `b` for [`State::solve`], pushed to `allowed` when
+    /// allowed, given their squared distance `d2`: the row's limit is `lim` (its gate over the fragment bonus), and
+    /// `lim2` its square with a margin. Nearly every pair lies far outside the gate: those are ruled out on the
+    /// squared distance, and the root (the cost) is taken only for the rest. The margin is far above rounding, so a
+    /// pair whose rounded root is under `lim` is never ruled out, and the exact test decides.
+    #[allow(clippy::too_many_arguments)] // one pair's figures, passed as they are in the loops that call it
+    #[inline(always)]
+    fn allow(
+        &self,
+        allowed: &mut Vec<(usize, usize, f64)>,
+        (a, i, b): (usize, usize, usize),
+        d2: f64,
+        lim: f64,
+        lim2: f64,
+        g: f64,
+    ) {
+        if d2 > lim2 {
+            return;
+        }
+        let d = d2.sqrt();
+        if d < lim {
+            let c = self.fragment_cost(i, self.cols[b], d, g);
+            if c.is_finite() && c < g {
+                allowed.push((a, b, c));
+            }
+        }
+    }
+
+    /// [`State::solve`]'s allowed pairs by a scan of every column for every row.
+    fn allow_all(&mut self, bonus: f64) {
         // Every row scans every column: read the columns' points from three short runs, not through `cols` into
         // the whole trial's points each time (the same coordinates, so the same distances to the bit).
         self.col_x.clear();
@@ -608,21 +688,25 @@ impl State<'_> {
             self.col_y.push(q.y);
             self.col_z.push(q.z);
         }
-        self.dist2.clear();
-        self.dist2.resize(nc, 0.0);
-        for (a, &i) in self.rows.iter().enumerate() {
-            let (p, g) = (self.preds[a], self.gate[a]);
+        // Taken out while the rows are scanned, so that the scan may read the rest of the state.
+        let mut allowed = std::mem::take(&mut self.allowed);
+        let mut dist2 = std::mem::take(&mut self.dist2);
+        dist2.clear();
+        dist2.resize(self.cols.len(), 0.0);
+        for (a, ((&i, p), &g)) in self
+            .rows
+            .iter()
+            .zip(&self.preds)
+            .zip(&self.gate)
+            .enumerate()
+        {
             let lim = g / bonus;
-            // Nearly every pair lies far outside the gate: rule those out on the squared distance, and take the
-            // root (the cost) only for the rest. The margin is far above rounding, so a pair whose rounded root
-            // is under `lim` is never ruled out, and the exact test below decides as before.
             let lim2 = lim * lim * (1.0 + 1e-9);
             // All of the row's squared distances first, without a branch (deciding pair by pair which to keep was
             // a mispredicted branch on every column): `(dx² + dy²) + dz²` in that order is exactly what
             // nalgebra's `(q - p).norm_squared()` computes for a 3-vector (it adds that to 0.0, which changes no
             // bit of a non-negative sum or a NaN), and there is no fused multiply-add without target flags.
-            for (((d2, &x), &y), &z) in self
-                .dist2
+            for (((d2, &x), &y), &z) in dist2
                 .iter_mut()
                 .zip(&self.col_x)
                 .zip(&self.col_y)
@@ -631,30 +715,61 @@ impl State<'_> {
                 let (dx, dy, dz) = (x - p.x, y - p.y, z - p.z);
                 *d2 = (dx * dx + dy * dy) + dz * dz;
             }
-            // Then the few under the limit (a rarely taken branch, so a well predicted one). Testing dx² alone
-            // first, as this loop once did, never changed an outcome: the squared distance is dx² plus
-            // non-negative terms, so it is over `lim2` whenever dx² is, rounding included.
-            for (b, &d2) in self.dist2.iter().enumerate() {
-                if d2 > lim2 {
-                    continue;
-                }
-                let d = d2.sqrt();
-                if d < lim {
-                    let k = self.cols[b];
-                    let c = self.fragment_cost(i, k, d, g);
-                    if c.is_finite() && c < g {
-                        self.allowed.push((a, b, c));
-                    }
-                }
+            // Then the few under the limit (a rarely taken branch, so a well predicted one).
+            for (b, &d2) in dist2.iter().enumerate() {
+                self.allow(&mut allowed, (a, i, b), d2, lim, lim2, g);
             }
         }
-        self.assigner
-            .assign_pairs_into(nr, nc, &self.allowed, &self.gate, &mut self.assignment);
-        for (a, col) in self.assignment.iter().enumerate() {
-            if let Some(b) = *col {
-                out.push((self.rows[a], self.cols[b]));
+        self.allowed = allowed;
+        self.dist2 = dist2;
+    }
+
+    /// [`State::solve`]'s allowed pairs, each row trying only the columns of `sorted` near it on the sorted axis:
+    /// the same pairs as [`State::allow_all`], in the same order.
+    fn allow_near(&mut self, sorted: &SortedColumns, bonus: f64) {
+        // Taken out while the rows are scanned, so that the scan may read the rest of the state.
+        let mut allowed = std::mem::take(&mut self.allowed);
+        let n = sorted.order.len();
+        let (order, point) = (&sorted.order[..n], &sorted.point[..n]);
+        for (a, ((&i, p), &g)) in self
+            .rows
+            .iter()
+            .zip(&self.preds)
+            .zip(&self.gate)
+            .enumerate()
+        {
+            let lim = g / bonus;
+            let lim2 = lim * lim * (1.0 + 1e-9);
+            // Only the columns whose coordinate along the axis is within `lim` of the prediction's can pass: the
+            // squared distance is at least that coordinate's difference squared, rounding included. The reach is
+            // a little more than `lim`, so that a column out of reach is over `lim2` by far more than rounding;
+            // with a limit so small that its square could be subnormal, every column is tried.
+            let reach = if lim >= 1e-150 {
+                lim * (1.0 + 1e-6)
+            } else {
+                f64::INFINITY
+            };
+            let at = p[sorted.axis];
+            let first = allowed.len();
+            let s = sorted.first_within(at, reach);
+            for s in s..n {
+                let ((v, b), q) = (order[s], &point[s]);
+                // `v` is the column's coordinate along the axis, so this is the distance's own difference there
+                // and the end of the run is exact.
+                if v - at > reach {
+                    break;
+                }
+                // `(dx² + dy²) + dz²` in that order, as in `allow_all`.
+                let (dx, dy, dz) = (q.x - p.x, q.y - p.y, q.z - p.z);
+                let d2 = (dx * dx + dy * dy) + dz * dz;
+                self.allow(&mut allowed, (a, i, b as usize), d2, lim, lim2, g);
+            }
+            // The row's pairs by column, as a scan of all columns in turn lists them.
+            if allowed.len() > first + 1 {
+                allowed[first..].sort_unstable_by_key(|e| e.1);
             }
         }
+        self.allowed = allowed;
     }
 
     /// Where marker `i` should be in frame `f` given its group mates already assigned there, and the gate.
@@ -694,6 +809,108 @@ impl State<'_> {
         }
         let t = kabsch(src, dst)?;
         Some((t * model.reference[i], self.opts.template_gate_mm))
+    }
+}
+
+/// A frame's columns sorted by their coordinate along one axis, for a row to find the run of those whose
+/// coordinate is near its own without trying the others.
+struct SortedColumns {
+    axis: usize,
+    /// (coordinate, column) by ascending coordinate, the column an index into [`State::cols`]. A column whose
+    /// coordinate is NaN is left out: its distance to anything is NaN, which no limit admits.
+    order: Vec<(f64, u32)>,
+    /// Where a run starts, roughly, found in one step instead of a bisection: the coordinates' span cut into as
+    /// many equal buckets as there are columns, the bucket of `v` being `(v - base) * scale` rounded down (the
+    /// last taking the top), and `start[t]` the first position in bucket `t` or after it. A hint only:
+    /// [`SortedColumns::first_within`] is exact whatever it says.
+    base: f64,
+    scale: f64,
+    start: Vec<u32>,
+    /// Each position's point, in sorted order so that a row's run reads one short stretch.
+    point: Vec<Point3<f64>>,
+}
+
+impl SortedColumns {
+    /// Sorts the columns, given by their points (in column order), by their coordinate along `axis`; `span` is
+    /// the least and the greatest of those coordinates that are not NaN.
+    fn new(
+        axis: usize,
+        points: impl ExactSizeIterator<Item = Point3<f64>>,
+        span: (f64, f64),
+    ) -> Self {
+        let buckets = points.len().max(1);
+        let (base, top) = span;
+        let width = (top - base) / buckets as f64;
+        // An empty span (or an infinite one) puts every column in the first bucket: still exact, only slower.
+        let scale = if width.is_finite() && width > 0.0 {
+            1.0 / width
+        } else {
+            0.0
+        };
+        // The columns are sorted by distributing them into the buckets, which hold about one each, and sorting
+        // what each bucket holds: the bucket never decreases as the coordinate grows (each step of it rounds
+        // monotonically), so that is the order of the coordinates. A sort of the whole was most of the cost.
+        let bucket = |v: f64| (((v - base) * scale) as usize).min(buckets - 1);
+        let mut start = vec![0u32; buckets + 1];
+        let mut by_column: Vec<(Point3<f64>, u32, u32)> = Vec::with_capacity(points.len());
+        for (b, q) in points.enumerate() {
+            if !q[axis].is_nan() {
+                let t = bucket(q[axis]);
+                start[t + 1] += 1;
+                by_column.push((q, b as u32, t as u32));
+            }
+        }
+        for t in 0..buckets {
+            start[t + 1] += start[t];
+        }
+        let n = by_column.len();
+        let mut order = vec![(0.0, 0); n];
+        let mut point = vec![Point3::origin(); n];
+        for &(q, b, t) in &by_column {
+            let s = start[t as usize] as usize;
+            (order[s], point[s]) = ((q[axis], b), q);
+            start[t as usize] += 1;
+        }
+        // Each bucket's entry now holds the next one's start: moved back one place.
+        start.copy_within(0..buckets, 1);
+        start[0] = 0;
+        // An insertion sort of the whole moves each column only within its bucket.
+        for s in 1..n {
+            let x = (order[s], point[s]);
+            let mut t = s;
+            while t > 0 && order[t - 1].0 > x.0.0 {
+                (order[t], point[t]) = (order[t - 1], point[t - 1]);
+                t -= 1;
+            }
+            (order[t], point[t]) = x;
+        }
+        SortedColumns {
+            axis,
+            order,
+            base,
+            scale,
+            start,
+            point,
+        }
+    }
+
+    /// The first position whose rounded difference `coordinate - at` is not under `-reach`: the start of the run
+    /// whose differences lie within `-reach..=reach`. The difference never decreases as the coordinate grows, so the
+    /// positions before it are exactly those under `-reach`. With `at` or `reach` NaN, 0.
+    fn first_within(&self, at: f64, reach: f64) -> usize {
+        let below = |s: usize| self.order[s].0 - at < -reach;
+        // The hint: the bucket of `at - reach` (a saturating conversion, 0 for NaN; a signed one is the cheaper).
+        let t = (((at - reach - self.base) * self.scale) as i64)
+            .clamp(0, self.start.len() as i64 - 1) as usize;
+        let mut s = self.start[t] as usize;
+        if s > 0 && !below(s - 1) {
+            // The hint is past the start (only by rounding at a bucket's edge): bisect what lies before it.
+            return self.order[..s].partition_point(|x| x.0 - at < -reach);
+        }
+        while s < self.order.len() && below(s) {
+            s += 1;
+        }
+        s
     }
 }
 
@@ -786,19 +1003,7 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
     let frag_obs = obs.by_fragment(nf);
     // Neighbours with their expected distance and tolerance.
     let near = model.neighbour_pairs();
-    let point_of = |g: usize, f: usize| -> Option<Point3<f64>> {
-        let list = &frag_obs[g];
-        // A fragment cut from a trajectory has one point in each frame of its span: the point is at its offset.
-        let first = list.first()?.0;
-        if let Some(&(at, k)) = f.checked_sub(first).and_then(|d| list.get(d))
-            && at == f
-        {
-            return Some(obs.points[k]);
-        }
-        list.binary_search_by_key(&f, |x| x.0)
-            .ok()
-            .map(|x| obs.points[list[x].1])
-    };
+    let point_of = |g: usize, f: usize| observed_in(&frag_obs[g], f).map(|k| obs.points[k]);
     // Which fragment holds each marker in each frame, and its observation there (`held`; a fragment is one
     // trajectory's piece, one point a frame): the cost below reads a neighbour's point in every sampled frame for
     // every template neighbour, and finding it with `point_of` in the holder's list each time was a third of
@@ -813,23 +1018,31 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
             }
         }
     }
-    let cost = |holder: &[u32],
-                held: &[usize],
-                g: usize,
-                i: usize,
-                skip: &[usize],
-                sample: &[usize]|
+    // The neighbours a cost reads, `skip` left out once per call rather than tested in every frame (the same
+    // neighbours in the same order, so the same sum), in a buffer kept from call to call.
+    let mut reads: Vec<(usize, f64, f64)> = Vec::new();
+    let mut cost = |holder: &[u32],
+                    held: &[usize],
+                    g: usize,
+                    i: usize,
+                    skip: &[usize],
+                    sample: &[usize]|
      -> (f64, usize) {
+        reads.clear();
+        reads.extend(near[i].iter().filter(|x| !skip.contains(&x.0)));
+        // Both read through locals, so that the loop below keeps them in registers rather than reading them again
+        // through the closure's captures at every term.
+        let (reads, points) = (&reads[..], &obs.points[..]);
         let (mut c, mut cnt) = (0.0, 0);
         for &f in sample {
             let Some(p) = point_of(g, f) else { continue };
-            for &(k, mean, tol) in &near[i] {
-                // The cheap test first: an empty slot or g's own is passed over whatever `skip` says.
-                let h = holder[f * n + k];
-                if h == NO_FRAGMENT || h as usize == g || skip.contains(&k) {
+            let (holder, held) = (&holder[f * n..(f + 1) * n], &held[f * n..(f + 1) * n]);
+            for &(k, mean, tol) in reads {
+                let h = holder[k];
+                if h == NO_FRAGMENT || h as usize == g {
                     continue;
                 }
-                if let Some(&q) = obs.points.get(held[f * n + k]) {
+                if let Some(&q) = points.get(held[k]) {
                     c += ((p - q).norm() - mean).abs() / tol;
                     cnt += 1;
                 }
@@ -1063,6 +1276,29 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
     changed
 }
 
+/// The observation in frame `f` of a fragment whose (frame, observation) list is `list`, in frame order. Read for
+/// every sampled frame of every cost in [`refine_fragments`]: the common case is inlined there, the search kept
+/// out of line.
+#[inline(always)]
+fn observed_in(list: &[(usize, usize)], f: usize) -> Option<usize> {
+    // A fragment cut from a trajectory has one point in each frame of its span: the point is at its offset.
+    let first = list.first()?.0;
+    if let Some(&(at, k)) = f.checked_sub(first).and_then(|d| list.get(d))
+        && at == f
+    {
+        return Some(k);
+    }
+    observed_in_gapped(list, f)
+}
+
+/// [`observed_in`] for a fragment with frames missing in its span (or a frame outside it).
+#[inline(never)]
+fn observed_in_gapped(list: &[(usize, usize)], f: usize) -> Option<usize> {
+    list.binary_search_by_key(&f, |x| x.0)
+        .ok()
+        .map(|x| list[x].1)
+}
+
 /// Options of [`name_leftovers`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct LeftoverOptions {
@@ -1138,8 +1374,15 @@ pub fn name_leftovers(
                 .filter(|&j| j != i)
                 .map(|j| ((model.reference[j] - model.reference[i]).norm(), j))
                 .collect();
-            o.sort_by(|a, b| a.0.total_cmp(&b.0));
-            o.into_iter().take(10).map(|x| x.1).collect()
+            // The ten nearest in order, ties by index as a stable sort by distance leaves them: ordered by
+            // (distance, index), all are in that same order, and only the first ten need sorting.
+            let by = |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+            if o.len() > 10 {
+                o.select_nth_unstable_by(10, by);
+                o.truncate(10);
+            }
+            o.sort_unstable_by(by);
+            o.into_iter().map(|x| x.1).collect()
         })
         .collect();
     // The predicted position and the gate it comes with: the rigid group's fit, else (across joints, looser) the
@@ -1258,8 +1501,8 @@ pub fn name_leftovers(
                 .then(|| list[list.len() - 2])
                 .filter(|x| x.0 + 1 == f1)
                 .map(|x| x.1);
-            for i in 0..n {
-                if holder[fm * n + i] != usize::MAX {
+            for (i, &h) in holder[fm * n..(fm + 1) * n].iter().enumerate() {
+                if h != usize::MAX {
                     continue;
                 }
                 // Continuity: the fragment starts where the name, held just before, was heading (or ends where the
@@ -1770,6 +2013,124 @@ mod tests {
             &LeftoverOptions::default(),
         );
         assert_eq!(names, vec![Some(0), None, None]);
+    }
+
+    /// `coord` sorted as coordinates along `axis`, their span found as [`State::sort_columns`] finds it.
+    fn sorted_of(axis: usize, coord: &[f64]) -> SortedColumns {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &v in coord {
+            lo = if v < lo { v } else { lo };
+            hi = if v > hi { v } else { hi };
+        }
+        let point = |v: f64| {
+            let mut q = Point3::new(1.0, -2.0, 3.0);
+            q[axis] = v;
+            q
+        };
+        SortedColumns::new(axis, coord.iter().map(|&v| point(v)), (lo, hi))
+    }
+
+    /// Where the run within `reach` of `at` starts and ends, by testing every coordinate.
+    fn run_by_scan(coord: &[f64], at: f64, reach: f64) -> (usize, usize) {
+        let sorted = sorted_of(0, coord);
+        let o = &sorted.order;
+        let lo = o.iter().take_while(|x| x.0 - at < -reach).count();
+        let hi = lo
+            + o[lo..]
+                .iter()
+                .take_while(|x| (x.0 - at).partial_cmp(&reach) != Some(std::cmp::Ordering::Greater))
+                .count();
+        (lo, hi)
+    }
+
+    fn run_by_hint(coord: &[f64], at: f64, reach: f64) -> (usize, usize) {
+        let sorted = sorted_of(0, coord);
+        let lo = sorted.first_within(at, reach);
+        let o = &sorted.order;
+        (
+            lo,
+            lo + o[lo..]
+                .iter()
+                .take_while(|x| (x.0 - at).partial_cmp(&reach) != Some(std::cmp::Ordering::Greater))
+                .count(),
+        )
+    }
+
+    #[test]
+    fn sorted_columns_leave_out_nan_and_find_runs_at_their_edges() {
+        let coord = [30.0, f64::NAN, -5.0, 12.5, 12.5, 100.0, 0.0];
+        let sorted = sorted_of(1, &coord);
+        let cols: Vec<u32> = sorted.order.iter().map(|x| x.1).collect();
+        assert_eq!(cols[0], 2);
+        assert_eq!(cols[5], 5);
+        assert!(!cols.contains(&1));
+        assert!(sorted.order.windows(2).all(|w| w[0].0 <= w[1].0));
+        // A run whose ends fall exactly on coordinates keeps them; NaN or infinite queries; empty and single
+        // frames; every coordinate the same (no span to cut into buckets); infinite coordinates.
+        let cases: [&[f64]; 5] = [
+            &coord,
+            &[],
+            &[7.0],
+            &[4.0, 4.0, 4.0],
+            &[f64::NEG_INFINITY, 1.0, 2.0, f64::INFINITY],
+        ];
+        for c in cases {
+            for at in [
+                -10.0,
+                -5.0,
+                0.0,
+                4.0,
+                7.0,
+                12.5,
+                17.5,
+                100.0,
+                1e9,
+                f64::NAN,
+                f64::INFINITY,
+            ] {
+                for reach in [0.0, 5.0, 7.5, 1e12, f64::INFINITY, f64::NAN] {
+                    assert_eq!(
+                        run_by_hint(c, at, reach),
+                        run_by_scan(c, at, reach),
+                        "{c:?} {at} {reach}"
+                    );
+                }
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn sorted_columns_find_the_run_a_scan_finds(
+            coord in proptest::collection::vec(-2000.0f64..2000.0, 0..60),
+            at in -2500.0f64..2500.0,
+            reach in 0.0f64..400.0,
+            // Queries on a coordinate's bucket edge, where the hint may be off by rounding.
+            edge in proptest::option::of(0usize..60),
+        ) {
+            let at = match edge {
+                Some(e) if e < coord.len() => coord[e] + reach,
+                _ => at,
+            };
+            proptest::prop_assert_eq!(run_by_hint(&coord, at, reach), run_by_scan(&coord, at, reach));
+        }
+
+        #[test]
+        fn sorted_columns_are_every_column_with_a_coordinate_in_order(
+            // Few distinct values, for ties and crowded buckets; NaN among them.
+            coord in proptest::collection::vec(proptest::sample::select(vec![
+                -3.0, 0.0, 0.5, 1.0, 1.0 + 1e-12, 2.0, 250.0, f64::NAN,
+            ]), 0..40),
+        ) {
+            let sorted = sorted_of(2, &coord);
+            proptest::prop_assert!(sorted.order.windows(2).all(|w| w[0].0 <= w[1].0));
+            let mut cols: Vec<u32> = sorted.order.iter().map(|x| x.1).collect();
+            cols.sort_unstable();
+            let want: Vec<u32> = (0..coord.len() as u32).filter(|&b| !coord[b as usize].is_nan()).collect();
+            proptest::prop_assert_eq!(cols, want);
+            proptest::prop_assert!(sorted.order.iter().all(|x| x.0 == coord[x.1 as usize]));
+            proptest::prop_assert!(sorted.order.iter().zip(&sorted.point).all(|(x, q)| q.z == x.0 && q.x == 1.0));
+        }
     }
 
     #[test]
