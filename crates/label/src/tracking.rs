@@ -112,13 +112,6 @@ pub struct TrackOptions {
     pub boot: BootOptions,
     /// Frames tried for the first boot (the best accepted one is used).
     pub boot_attempts: usize,
-    /// With a template from motion, the first boot stops once this many of its attempts are accepted (the best
-    /// of them is used). Such a template boots reliably from any frame: with 3, every self-calibrated table of
-    /// the evaluation (17 trials, seeds 1–5) came out as accurate as with all 8 attempts or better but for one
-    /// cell (recording.tsv, per-frame points, soma + yaw, seed 1: 99.54 → 99.19%), and dataWithNaNsWithSpaces
-    /// took 22% fewer instructions. A standing template knows one pose, and tries all `boot_attempts` frames
-    /// for the one posed most like it.
-    pub boot_enough_accepted: usize,
     /// Frames between two searches for markers still missing ([`crate::boot::recover`]).
     pub recover_interval: usize,
 }
@@ -136,7 +129,6 @@ impl Default for TrackOptions {
             fragment_bonus: 0.3,
             boot: BootOptions::default(),
             boot_attempts: 8,
-            boot_enough_accepted: 3,
             recover_interval: 10,
         }
     }
@@ -326,10 +318,6 @@ impl State<'_> {
         let mut best: Option<(usize, crate::boot::Boot)> = None;
         for (tried, f) in picks.into_iter().enumerate() {
             if tried >= k && best.as_ref().is_some_and(|b| b.1.accepted) {
-                break;
-            }
-            if self.model.dynamic && self.first_boots.len() >= self.opts.boot_enough_accepted.max(1)
-            {
                 break;
             }
             self.attempts += 1;
