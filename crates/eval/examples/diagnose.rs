@@ -3,7 +3,7 @@
 //!
 //! `cargo run --release -p swarmlabel-eval --example diagnose -- FILE [clean|soma] [none|yaw|so3] [SEED] [points]`
 //! (`DIAG_TEMPLATE=subject.toml` to label against a template instead of one calibrated from the trial;
-//! `DIAG_GAPS=1` for how far each lost run is from a kept run of its marker; `DIAG_OFF=swap_chains,sporadic` to
+//! `DIAG_GAPS=1` for how far each lost run is from a kept run of its marker; `DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check` to
 //! switch those passes off)
 
 use label::auto::{AutoOptions, InputKind, assign_with_model};
@@ -60,11 +60,19 @@ fn main() {
         },
         ..AutoOptions::default()
     };
-    // DIAG_OFF=swap_chains,sporadic switches those passes off, to see what they change.
+    // DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check switches those passes off, to see what
+    // they change.
     let off = std::env::var("DIAG_OFF").unwrap_or_default();
     let options = AutoOptions {
         swap_chains: options.swap_chains.filter(|_| !off.contains("swap_chains")),
         sporadic: options.sporadic.filter(|_| !off.contains("sporadic")),
+        consistency: options.consistency.filter(|_| !off.contains("consistency")),
+        loose_pairs: options.loose_pairs.filter(|_| !off.contains("loose_pairs")),
+        cross_boots: if off.contains("cross_check") {
+            0
+        } else {
+            options.cross_boots
+        },
         ..options
     };
     let l = assign_with_model(&c.input, &model, &options);
