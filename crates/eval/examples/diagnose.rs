@@ -3,8 +3,8 @@
 //!
 //! `cargo run --release -p swarmlabel-eval --example diagnose -- FILE [clean|soma] [none|yaw|so3] [SEED] [points]`
 //! (`DIAG_TEMPLATE=subject.toml` to label against a template instead of one calibrated from the trial;
-//! `DIAG_GAPS=1` for how far each lost run is from a kept run of its marker; `DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check` to
-//! switch those passes off)
+//! `DIAG_GAPS=1` for how far each lost run is from a kept run of its marker;
+//! `DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check` to switch those passes off)
 
 use label::auto::{AutoOptions, InputKind, assign_with_model};
 use label::boot::BodyModel;
