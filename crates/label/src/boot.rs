@@ -421,13 +421,35 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     let spacing = Spacing::new(model, points);
     let cloud = SortedCloud::new(points.iter().copied());
     let mut best: Option<Boot> = None;
+    // The global fits refined so far, bit for bit. Two starts often converge to the same fit, and refining a fit
+    // again gives the same candidate to the bit, whose score is then not below the best (it is at most equal to
+    // the one it repeats): it could never be kept.
+    let mut refined: Vec<[u64; 7]> = Vec::with_capacity(chosen.len());
     for r in chosen {
         let init = Isometry3::from_parts(
             Translation3::from(data_centre.coords - r * model.centre.coords),
             UnitQuaternion::from_rotation_matrix(&r),
         );
         let global = trimmed_icp(&model.reference, points, &cloud, init);
-        let candidate = refine_and_verify(model, points, &spacing, global, options, &mut assigner);
+        let key = isometry_bits(&global);
+        if refined.contains(&key) {
+            continue;
+        }
+        refined.push(key);
+        // A candidate replaces the best only with a lower score, so one whose score is sure not to be lower is
+        // given up as soon as that is sure (see `refine_below`); only the best is returned.
+        let beat = best.as_ref().map_or(f64::INFINITY, |b| b.score);
+        let Some(candidate) = refine_below(
+            model,
+            points,
+            &spacing,
+            global,
+            options,
+            &mut assigner,
+            beat,
+        ) else {
+            continue;
+        };
         let better = match &best {
             None => true,
             Some(b) => candidate.score < b.score,
@@ -439,6 +461,20 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     best
 }
 
+/// The bits of an isometry's translation and rotation quaternion: equal exactly when every number is.
+fn isometry_bits(t: &Isometry3<f64>) -> [u64; 7] {
+    let (v, q) = (&t.translation.vector, t.rotation.coords);
+    [
+        v.x.to_bits(),
+        v.y.to_bits(),
+        v.z.to_bits(),
+        q.x.to_bits(),
+        q.y.to_bits(),
+        q.z.to_bits(),
+        q.w.to_bits(),
+    ]
+}
+
 /// Group-wise refinement, optimal assignment and pair-distance verification of one global hypothesis.
 pub fn refine_and_verify(
     model: &BodyModel,
@@ -448,6 +484,35 @@ pub fn refine_and_verify(
     options: &BootOptions,
     assigner: &mut Assigner,
 ) -> Boot {
+    refine_below(
+        model,
+        points,
+        spacing,
+        global,
+        options,
+        assigner,
+        f64::INFINITY,
+    )
+    .expect("no score is below an infinite bound")
+}
+
+/// [`refine_and_verify`], given up (`None`) once its score is sure to be no lower than `beat`.
+///
+/// After the first verification the score can be bounded from below without growing: a marker assigned then
+/// keeps its point through [`grow`] (which only fills missing markers) and costs either its residual plus a
+/// quarter of its capped rigid distance, or the full gate when the last check drops it; a missing marker costs
+/// at least half the gate when it is grown and the full gate when not, and at most one missing marker per free
+/// point can be grown. Every term is non-negative, so the score's sums are at least these, up to rounding: the
+/// bound is taken a part in 10⁹ lower, far more than the rounding of a hundred-term sum (~10⁻¹⁴ of it).
+fn refine_below(
+    model: &BodyModel,
+    points: &[Point3<f64>],
+    spacing: &Spacing,
+    global: Isometry3<f64>,
+    options: &BootOptions,
+    assigner: &mut Assigner,
+    beat: f64,
+) -> Option<Boot> {
     let n = model.len();
     let m = points.len();
     let pred = articulate(model, points, Some(spacing), &global, None, None);
@@ -477,6 +542,24 @@ pub fn refine_and_verify(
                 assignment[i] = None;
             }
             None => break,
+        }
+    }
+    if beat.is_finite() {
+        let gate = options.gate_mm;
+        let mut bound = 0.0;
+        let mut placed = 0;
+        for (i, a) in assignment.iter().enumerate() {
+            if let Some(j) = *a {
+                placed += 1;
+                let kept = (points[j] - pred[i]).norm()
+                    + 0.25 * (points[j] - global * model.reference[i]).norm().min(150.0);
+                bound += kept.min(gate);
+            }
+        }
+        let growable = (n - placed).min(m - placed);
+        bound += growable as f64 * (gate / 2.0) + (n - placed - growable) as f64 * gate;
+        if bound * (1.0 - 1e-9) >= beat {
+            return None;
         }
     }
     let grown = grow(model, points, spacing, &mut assignment);
@@ -519,14 +602,14 @@ pub fn refine_and_verify(
         .sum();
     let score = residual + (n - count) as f64 * options.gate_mm + 0.25 * rigid;
     let need = (options.entrance * n.min(m) as f64).ceil().max(3.0) as usize;
-    Boot {
+    Some(Boot {
         assignment,
         verified,
         residual_mm,
         score,
         lab_from_template: global,
         accepted: verified >= need,
-    }
+    })
 }
 
 /// Predicts every marker: each segment gets its own rigid transform, the best of (a) the global fit, (b) the
