@@ -425,12 +425,13 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     // again gives the same candidate to the bit, whose score is then not below the best (it is at most equal to
     // the one it repeats): it could never be kept.
     let mut refined: Vec<[u64; 7]> = Vec::with_capacity(chosen.len());
+    let mut icp_scratch = IcpScratch::default();
     for r in chosen {
         let init = Isometry3::from_parts(
             Translation3::from(data_centre.coords - r * model.centre.coords),
             UnitQuaternion::from_rotation_matrix(&r),
         );
-        let global = trimmed_icp(&model.reference, points, &cloud, init);
+        let global = trimmed_icp(&model.reference, points, &cloud, init, &mut icp_scratch);
         let key = isometry_bits(&global);
         if refined.contains(&key) {
             continue;
@@ -562,7 +563,7 @@ fn refine_below(
             return None;
         }
     }
-    let grown = grow(model, points, spacing, &mut assignment);
+    let grown = grow_with(model, points, spacing, &mut assignment, assigner);
     for (i, a) in assignment.iter().enumerate() {
         pos[i] = a.map(|j| points[j]);
     }
@@ -638,6 +639,9 @@ pub fn articulate(
     let mut own_spacing: Option<Vec<f64>> = None;
     // The segment fits below ask for nearest points thousands of times per call: over lane-wise clouds.
     let free_cloud = SortedCloud::new(free.iter().map(|&j| points[j]));
+    let mut icp_scratch = IcpScratch::default();
+    // The free points within reach of the segment at hand (one buffer for all the segments).
+    let mut near: Vec<usize> = Vec::new();
     let mut near_cloud = Cloud::new([]);
     // Capped fit of a segment's markers to the points near it; stops as soon as it exceeds `limit`. Says whether
     // it went through every marker, when it is the whole fit.
@@ -677,11 +681,13 @@ pub fn articulate(
         let prior = |t: &Isometry3<f64>| {
             1.8 * (t * centre - home).norm() + 400.0 * t.rotation.angle_to(&global.rotation)
         };
-        let near: Vec<usize> = free
-            .iter()
-            .copied()
-            .filter(|&j| (points[j] - home).norm() < 800.0)
-            .collect();
+        near.clear();
+        near.extend(
+            free.iter()
+                .copied()
+                .filter(|&j| (points[j] - home).norm() < 800.0),
+        );
+        let near = &near;
         if near.len() < 3 {
             continue;
         }
@@ -696,7 +702,15 @@ pub fn articulate(
             fit: Some(fit_global),
             global: true,
         };
-        let icp = segment_icp(model, seg, points, &free, &free_cloud, *global);
+        let icp = segment_icp(
+            model,
+            seg,
+            points,
+            &free,
+            &free_cloud,
+            *global,
+            &mut icp_scratch,
+        );
         let fit_icp = fit(seg, &icp);
         let c = fit_icp + prior(&icp);
         if c < best.cost {
@@ -736,7 +750,7 @@ pub fn articulate(
                 Some(sp) => {
                     is_near.clear();
                     is_near.resize(points.len(), false);
-                    for &j in &near {
+                    for &j in near {
                         is_near[j] = true;
                     }
                     for (k, &[p, q, r]) in sp.triples[s].iter().enumerate() {
@@ -761,12 +775,12 @@ pub fn articulate(
                     let d = own_spacing.get_or_insert_with(|| pairwise_distances(points));
                     let m = points.len();
                     let dist = |p: usize, q: usize| d[p * m + q];
-                    for &p in &near {
-                        for &q in &near {
+                    for &p in near {
+                        for &q in near {
                             if p == q || (dist(p, q) - dab).abs() > anchor_tol(dab) {
                                 continue;
                             }
-                            for &r in &near {
+                            for &r in near {
                                 if r == p
                                     || r == q
                                     || (dist(p, r) - dac).abs() > anchor_tol(dac)
@@ -791,7 +805,15 @@ pub fn articulate(
         let (t, fit_t) = if best.global {
             (icp, fit_icp)
         } else {
-            let t = segment_icp(model, seg, points, &free, &free_cloud, best.t);
+            let t = segment_icp(
+                model,
+                seg,
+                points,
+                &free,
+                &free_cloud,
+                best.t,
+                &mut icp_scratch,
+            );
             (t, fit(seg, &t))
         };
         let t = if fit_t <= best.fit.unwrap_or_else(|| fit(seg, &best.t)) {
@@ -988,7 +1010,20 @@ pub fn grow(
     spacing: &Spacing,
     assignment: &mut [Option<usize>],
 ) -> Vec<bool> {
+    grow_with(model, points, spacing, assignment, &mut Assigner::new())
+}
+
+/// [`grow`], with the buffers of a caller's assigner (the same answers as a fresh one's: it keeps nothing else
+/// from call to call).
+fn grow_with(
+    model: &BodyModel,
+    points: &[Point3<f64>],
+    spacing: &Spacing,
+    assignment: &mut [Option<usize>],
+    assigner: &mut Assigner,
+) -> Vec<bool> {
     let n = model.len();
+    let mut gates: Vec<f64> = Vec::new();
     let mut grown = vec![false; n];
     let mut used = vec![false; points.len()];
     let (mut rows, mut cols, mut cost) = (Vec::new(), Vec::new(), Vec::new());
@@ -1040,8 +1075,9 @@ pub fn grow(
                 }
             }
         }
-        let got =
-            crate::assignment::assign_gated(rows.len(), cols.len(), &cost, &vec![1.0; rows.len()]);
+        gates.clear();
+        gates.resize(rows.len(), 1.0);
+        let got = assigner.assign(rows.len(), cols.len(), &cost, &gates);
         let mut added = 0;
         for (a, b) in got.iter().enumerate() {
             if let Some(b) = b {
@@ -1076,6 +1112,7 @@ fn segment_icp(
     free: &[usize],
     cloud: &SortedCloud,
     t: Isometry3<f64>,
+    scratch: &mut IcpScratch,
 ) -> Isometry3<f64> {
     shrinking_icp(
         seg.iter().map(|&i| model.reference[i]),
@@ -1084,6 +1121,7 @@ fn segment_icp(
         t,
         &[60.0, 40.0, 25.0],
         1,
+        scratch,
     )
 }
 
@@ -1094,11 +1132,35 @@ fn trimmed_icp(
     points: &[Point3<f64>],
     cloud: &SortedCloud,
     t: Isometry3<f64>,
+    scratch: &mut IcpScratch,
 ) -> Isometry3<f64> {
     let cuts = [
         250.0, 180.0, 130.0, 100.0, 80.0, 60.0, 50.0, 40.0, 40.0, 40.0,
     ];
-    shrinking_icp(reference.iter().copied(), |j| points[j], cloud, t, &cuts, 3)
+    shrinking_icp(
+        reference.iter().copied(),
+        |j| points[j],
+        cloud,
+        t,
+        &cuts,
+        3,
+        scratch,
+    )
+}
+
+/// The buffers of [`shrinking_icp`], kept by a caller that runs it many times (every segment of an
+/// articulation, every candidate of a boot) rather than allocated and grown again in each run.
+#[derive(Default)]
+struct IcpScratch {
+    src: Vec<Point3<f64>>,
+    dst: Vec<Point3<f64>>,
+    /// The nearest point (index, squared distance) of each reference point under the `t` they were found for,
+    /// where it is within that step's cut-off; the cut-offs only shrink, so it is the nearest within each later
+    /// one too, and a reference point with none has none within them.
+    nearest: Vec<Option<(usize, f64)>>,
+    /// Which reference points the step's pairs use, and which the last fit used (the fit that made `t`).
+    used: Vec<bool>,
+    used_before: Vec<bool>,
 }
 
 /// The steps of [`trimmed_icp`] and [`segment_icp`]: under each cut-off in turn, every reference point (placed
@@ -1117,16 +1179,18 @@ fn shrinking_icp(
     mut t: Isometry3<f64>,
     cuts: &[f64],
     least: usize,
+    scratch: &mut IcpScratch,
 ) -> Isometry3<f64> {
-    let mut src = Vec::new();
-    let mut dst = Vec::new();
-    // The nearest point (index, squared distance) of each reference point under `found_for`, where it is within
-    // that step's cut-off; the cut-offs only shrink, so it is the nearest within each later one too, and a
-    // reference point with none has none within them.
-    let mut nearest: Vec<Option<(usize, f64)>> = Vec::new();
+    let IcpScratch {
+        src,
+        dst,
+        nearest,
+        used,
+        used_before,
+    } = scratch;
+    // Whatever an earlier call left: only `found_for` says the nearest points are this call's.
+    used_before.clear();
     let mut found_for: Option<Isometry3<f64>> = None;
-    // Which reference points the last fit used (the fit that made `t`).
-    let (mut used, mut used_before): (Vec<bool>, Vec<bool>) = (Vec::new(), Vec::new());
     for &cut in cuts {
         let fresh = found_for != Some(t);
         if fresh {
@@ -1141,7 +1205,7 @@ fn shrinking_icp(
         src.clear();
         dst.clear();
         used.clear();
-        for (q, &near) in reference.clone().zip(&nearest) {
+        for (q, &near) in reference.clone().zip(nearest.iter()) {
             let within = near.filter(|&(_, d2)| d2 < cut * cut);
             used.push(within.is_some());
             if let Some((j, _)) = within {
@@ -1157,11 +1221,11 @@ fn shrinking_icp(
         if !fresh && used == used_before {
             continue;
         }
-        match kabsch(&src, &dst) {
+        match kabsch(src, dst) {
             Some(next) => t = next,
             None => break,
         }
-        std::mem::swap(&mut used, &mut used_before);
+        std::mem::swap(used, used_before);
     }
     t
 }
