@@ -640,22 +640,26 @@ pub fn articulate(
     // The segment fits below ask for nearest points thousands of times per call: over lane-wise clouds.
     let free_cloud = SortedCloud::new(free.iter().map(|&j| points[j]));
     let mut icp_scratch = IcpScratch::default();
-    // The free points within reach of the segment at hand (one buffer for all the segments).
+    // The free points within reach of the segment at hand (one buffer for all the segments), and which of the
+    // free points (by their index in `free`) they are.
     let mut near: Vec<usize> = Vec::new();
-    let mut near_cloud = Cloud::new([]);
+    let mut near_free: Vec<bool> = vec![false; free.len()];
     // Capped fit of a segment's markers to the points near it; stops as soon as it exceeds `limit`. Says whether
-    // it went through every marker, when it is the whole fit.
-    let fit_within = |seg: &[usize], t: &Isometry3<f64>, near: &Cloud, limit: f64| -> (f64, bool) {
-        let mut total = 0.0;
-        for &i in seg {
-            let x = t * model.reference[i];
-            total += near.nearest_d2(&x).min(CAP * CAP);
-            if total > limit {
-                return (total, false);
+    // it went through every marker, when it is the whole fit. Each marker's nearest squared distance is capped
+    // at CAP², so it is looked for only among the near points within CAP of it along the free cloud's axis (see
+    // `SortedCloud::nearest_d2_capped`): the same capped value as the least over all of them.
+    let fit_within =
+        |seg: &[usize], t: &Isometry3<f64>, near: &[bool], limit: f64| -> (f64, bool) {
+            let mut total = 0.0;
+            for &i in seg {
+                let x = t * model.reference[i];
+                total += free_cloud.nearest_d2_capped(&x, CAP, near).min(CAP * CAP);
+                if total > limit {
+                    return (total, false);
+                }
             }
-        }
-        (total, true)
-    };
+            (total, true)
+        };
     // The segment's best transform so far and its cost; its whole capped fit, when that has been made already
     // (it is again, the same sum, in the final comparison); and whether it is still the global fit, whose segment
     // ICP is made already (the same steps from the same start).
@@ -682,17 +686,18 @@ pub fn articulate(
             1.8 * (t * centre - home).norm() + 400.0 * t.rotation.angle_to(&global.rotation)
         };
         near.clear();
-        near.extend(
-            free.iter()
-                .copied()
-                .filter(|&j| (points[j] - home).norm() < 800.0),
-        );
+        for (c, &j) in free.iter().enumerate() {
+            let within = (points[j] - home).norm() < 800.0;
+            near_free[c] = within;
+            if within {
+                near.push(j);
+            }
+        }
         let near = &near;
         if near.len() < 3 {
             continue;
         }
-        near_cloud.refill(near.iter().map(|&j| points[j]));
-        let near_cloud = &near_cloud;
+        let near_cloud = &near_free[..];
         let fit =
             |seg: &[usize], t: &Isometry3<f64>| fit_within(seg, t, near_cloud, f64::INFINITY).0;
         let fit_global = fit(seg, global);
@@ -1104,7 +1109,7 @@ fn grow_with(
 }
 
 /// A few ICP steps of one segment alone, pairing each marker with its nearest point among `free` (whose
-/// [`Cloud`] is `cloud`). Steps as in [`trimmed_icp`].
+/// [`SortedCloud`] is `cloud`). Steps as in [`trimmed_icp`].
 fn segment_icp(
     model: &BodyModel,
     seg: &[usize],
@@ -1265,74 +1270,8 @@ pub fn median_point(points: &[Point3<f64>]) -> Option<Point3<f64>> {
     Some(Point3::from(c))
 }
 
-/// A set of points coordinate by coordinate, for nearest-distance queries asked thousands of times over the same
-/// points (the articulation's segment fits). Over separate coordinate arrays with independent
-/// running minima the compiler keeps several distances in flight in vector registers (`Point3` by `Point3` with
-/// `f64::min`, whose NaN rule blocks that, was the largest single cost of a boot). Each squared distance is
-/// computed as `(p - q).norm_squared()` does, `(dx² + dy²) + dz²`, and a minimum does not depend on the order it
-/// is taken in, so the answers are those of a plain scan to the bit.
-struct Cloud {
-    x: Vec<f64>,
-    y: Vec<f64>,
-    z: Vec<f64>,
-}
-
-/// Lanes of [`Cloud`]'s running minima.
-const LANES: usize = 4;
 /// Lanes of [`CoarseCloud::nearest2`]'s single-precision running minima.
 const LANES32: usize = 8;
-
-impl Cloud {
-    fn new(points: impl IntoIterator<Item = Point3<f64>>) -> Cloud {
-        let mut c = Cloud {
-            x: Vec::new(),
-            y: Vec::new(),
-            z: Vec::new(),
-        };
-        c.refill(points);
-        c
-    }
-
-    /// Replaces the points, keeping the buffers.
-    fn refill(&mut self, points: impl IntoIterator<Item = Point3<f64>>) {
-        self.x.clear();
-        self.y.clear();
-        self.z.clear();
-        for p in points {
-            self.x.push(p.x);
-            self.y.push(p.y);
-            self.z.push(p.z);
-        }
-        // Padded to whole lanes with points too far away to ever be the nearest.
-        while !self.x.len().is_multiple_of(LANES) {
-            self.x.push(1e150);
-            self.y.push(1e150);
-            self.z.push(1e150);
-        }
-    }
-
-    /// Squared distance from `q` to the nearest point (∞ for none), without the index.
-    fn nearest_d2(&self, q: &Point3<f64>) -> f64 {
-        let mut best = [f64::INFINITY; LANES];
-        for ((xs, ys), zs) in self
-            .x
-            .chunks_exact(LANES)
-            .zip(self.y.chunks_exact(LANES))
-            .zip(self.z.chunks_exact(LANES))
-        {
-            for l in 0..LANES {
-                let (dx, dy, dz) = (xs[l] - q.x, ys[l] - q.y, zs[l] - q.z);
-                let d = dx * dx + dy * dy + dz * dz;
-                best[l] = if d < best[l] { d } else { best[l] };
-            }
-        }
-        // The lanes never hold a NaN (a NaN distance never replaces a minimum), so any order of comparison gives
-        // the same least value.
-        let a = if best[1] < best[0] { best[1] } else { best[0] };
-        let b = if best[3] < best[2] { best[3] } else { best[2] };
-        if b < a { b } else { a }
-    }
-}
 
 /// The axis (0, 1 or 2) the points spread most on, the last of equals, and their least and greatest coordinate on
 /// it; coordinates that are NaN are passed over. What [`SortedCloud`] and [`CoarseCloud`] cut their points along.
@@ -1408,11 +1347,38 @@ impl SortedCloud {
         }
         (best < cut * cut).then_some((at, best))
     }
+
+    /// The least squared distance from `q` to the points flagged in `keep` (by input index), ∞ for none, where
+    /// that is under `cut`²; else something at least `cut`². Capped at `cut`², it is the capped least over all
+    /// the flagged points: a point left out has an offset on the axis of at least `cut`, so a squared distance of
+    /// at least `cut`² (as in [`SortedCloud::nearest_within`]), and the least of the others is the same value
+    /// whatever the order they are met in (a NaN distance, never below the best, is passed over either way).
+    // The run's end is the test the bisection for it made, negated (a NaN query ends it at once, as there).
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    fn nearest_d2_capped(&self, q: &Point3<f64>, cut: f64, keep: &[bool]) -> f64 {
+        let qa = q[self.axis];
+        let from = self.key.partition_point(|&a| a - qa <= -cut);
+        let mut best = f64::INFINITY;
+        // The keys ascend, so `a - qa < cut` holds up to a point and no further: the run ends at the first that
+        // fails it, where the bisection for its end would put it.
+        for k in from..self.key.len() {
+            if !(self.key[k] - qa < cut) {
+                break;
+            }
+            if !keep[self.index[k]] {
+                continue;
+            }
+            let (dx, dy, dz) = (self.x[k] - q.x, self.y[k] - q.y, self.z[k] - q.z);
+            let d = dx * dx + dy * dy + dz * dz;
+            best = if d < best { d } else { best };
+        }
+        best
+    }
 }
 
 /// A frame's points in single precision, for the boot's coarse search: it ranks rotations on distances capped
 /// at `cap` (120 mm), for which single precision (coordinates to a micrometre at 10 m) is plenty and fits twice as
-/// many lanes as [`Cloud`]; the ICP's nearest point stays in double precision.
+/// many lanes as double precision; the ICP's nearest point stays in double precision.
 ///
 /// The points are sorted into slabs along the axis they spread most on, each slab a little wider than the cap,
 /// so a query scans only its own slab and the two beside it: the few points within the cap of it are all there,
@@ -1633,7 +1599,6 @@ mod tests {
             let cap = 120.0f64;
             let cap2 = cap * cap;
             let coarse = CoarseCloud::new(&points, cap);
-            let cloud = Cloud::new(points.iter().copied());
             let sorted = SortedCloud::new(points.iter().copied());
             let mut within = 0;
             for k in 0..200 {
@@ -1651,10 +1616,21 @@ mod tests {
                         (at, least) = (j, d);
                     }
                 }
-                assert_eq!(cloud.nearest_d2(&q), least);
-                for cut in [25.0, 60.0, 250.0, 1e4] {
+                // Every point, and every third one left out.
+                let keep: Vec<bool> = (0..m).map(|j| j % 3 != 1).collect();
+                let kept_least = d2
+                    .iter()
+                    .zip(&keep)
+                    .filter(|e| *e.1)
+                    .fold(f64::INFINITY, |a, e| if *e.0 < a { *e.0 } else { a });
+                for cut in [25.0, 30.0, 60.0, 250.0, 1e4] {
                     let within = (least < cut * cut).then_some((at, least));
                     assert_eq!(sorted.nearest_within(&q, cut), within, "cut {cut}");
+                    let all = vec![true; m];
+                    let capped =
+                        |keep: &[bool]| sorted.nearest_d2_capped(&q, cut, keep).min(cut * cut);
+                    assert_eq!(capped(&all), least.min(cut * cut), "cut {cut}");
+                    assert_eq!(capped(&keep), kept_least.min(cut * cut), "cut {cut}");
                 }
                 let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
                 let scan = points
