@@ -1333,12 +1333,19 @@ impl SortedCloud {
     /// nearer than `cut`, else `None`: exactly what a full scan finds whenever that is nearer than `cut`. A point
     /// left out has an offset on the axis, computed as the distance computes it, of at least `cut`, so its
     /// squared distance (a sum of that offset's square and two more squares) is at least `cut`² too.
+    ///
+    /// The run's end is found by walking on from its start: the keys ascend, so `a - qa < cut` holds up to a
+    /// point and no further, and the first key failing it is where a bisection for the end would stop (a NaN
+    /// query fails it at once, an empty run as the bisection gives).
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn nearest_within(&self, q: &Point3<f64>, cut: f64) -> Option<(usize, f64)> {
         let qa = q[self.axis];
         let from = self.key.partition_point(|&a| a - qa <= -cut);
-        let to = self.key.partition_point(|&a| a - qa < cut);
         let (mut best, mut at) = (f64::INFINITY, usize::MAX);
-        for k in from..to.max(from) {
+        for k in from..self.key.len() {
+            if !(self.key[k] - qa < cut) {
+                break;
+            }
             let (dx, dy, dz) = (self.x[k] - q.x, self.y[k] - q.y, self.z[k] - q.z);
             let d = dx * dx + dy * dy + dz * dz;
             if d < best || (d == best && self.index[k] < at) {
