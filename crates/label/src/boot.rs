@@ -517,11 +517,10 @@ fn refine_below(
     let n = model.len();
     let m = points.len();
     let pred = articulate(model, points, Some(spacing), &global, None, None);
-    let mut cost = vec![0.0; n * m];
-    for i in 0..n {
-        for j in 0..m {
-            cost[i * m + j] = (points[j] - pred[i]).norm();
-        }
+    // Every entry is written, row by row: pushed in that order rather than zeroed first and overwritten.
+    let mut cost = Vec::with_capacity(n * m);
+    for p in &pred {
+        cost.extend(points.iter().map(|q| (q - p).norm()));
     }
     let mut assignment = assigner.assign(n, m, &cost, &vec![options.gate_mm; n]);
     // Verify: drop markers whose pair distances disagree with the template, worst first, until all agree.
@@ -872,14 +871,16 @@ pub struct Spacing {
 /// Every pair's distance `(points[b] - points[a]).norm()`, row-major `m × m`, zero on the diagonal.
 fn pairwise_distances(points: &[Point3<f64>]) -> Vec<f64> {
     let m = points.len();
-    let mut d = vec![0.0; m * m];
+    // Made row by row, each entry pushed once (not zeroed first and written over): a row's entries before the
+    // diagonal are the earlier rows' at its column, already there.
+    let mut d = Vec::with_capacity(m * m);
     for a in 0..m {
-        for b in a + 1..m {
+        for b in 0..a {
             // Negating a difference is exact and squares drop the sign: one root serves both orders.
-            let v = (points[b] - points[a]).norm();
-            d[a * m + b] = v;
-            d[b * m + a] = v;
+            d.push(d[b * m + a]);
         }
+        d.push(0.0);
+        d.extend(points[a + 1..].iter().map(|q| (q - points[a]).norm()));
     }
     d
 }
