@@ -868,6 +868,40 @@ pub struct Spacing {
     placed: Vec<Vec<OnceCell<Option<Isometry3<f64>>>>>,
 }
 
+/// The point triples (p, q, r) whose distances `d` (row-major `m × m`) fit an anchor's sides |ab|, |ac|, |bc|, in
+/// the order a scan of p, then q, then r, each by index, meets them: what [`Spacing`] holds, by the plain scan.
+fn scan_triples(d: &[f64], m: usize, [dab, dac, dbc]: [f64; 3]) -> Vec<[u32; 3]> {
+    // The scan in `articulate` rules out a pair whose miss is over the tolerance; a NaN one it keeps, which the
+    // negated comparison says in one instruction (`miss <= tol || miss.is_nan()` took two).
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    let fits = |miss: f64, tol: f64| !(miss > tol);
+    let mut list = Vec::new();
+    // The r fitting side ac from the current p.
+    let mut third: Vec<u32> = Vec::new();
+    for p in 0..m {
+        third.clear();
+        third.extend(
+            (0..m as u32).filter(|&r| fits((d[p * m + r as usize] - dac).abs(), anchor_tol(dac))),
+        );
+        // No r for this p, so no triple whatever q is.
+        if third.is_empty() {
+            continue;
+        }
+        for q in 0..m {
+            if p == q || !fits((d[p * m + q] - dab).abs(), anchor_tol(dab)) {
+                continue;
+            }
+            for &r in &third {
+                let r = r as usize;
+                if r != p && r != q && fits((d[q * m + r] - dbc).abs(), anchor_tol(dbc)) {
+                    list.push([p as u32, q as u32, r as u32]);
+                }
+            }
+        }
+    }
+    list
+}
+
 /// Every pair's distance `(points[b] - points[a]).norm()`, row-major `m × m`, zero on the diagonal.
 fn pairwise_distances(points: &[Point3<f64>]) -> Vec<f64> {
     let m = points.len();
@@ -891,33 +925,97 @@ impl Spacing {
         let d = pairwise_distances(points);
         let segments = model.segments.len();
         let mut triples = vec![Vec::new(); segments];
-        // The r fitting side ac from the current p.
-        let mut third: Vec<u32> = Vec::new();
+        // The scan in `articulate` rules out a pair whose miss is over the tolerance; a NaN one it keeps,
+        // which the negated comparison says in one instruction (`miss <= tol || miss.is_nan()` took two).
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let fits = |miss: f64, tol: f64| !(miss > tol);
+        // Every pair (a < b) by its distance. A side's fitting pairs are then one run of them: the miss
+        // `(d - side).abs()` is computed from a difference that never decreases as d grows (rounding is monotone),
+        // so it shrinks up to the side and grows beyond it, and the distances whose miss is within the tolerance
+        // lie together. Each side's run is found by a bisection and a walk, and its pairs flag each other in one
+        // bitset row per point, instead of every side testing every pair of every row. A NaN distance (a point
+        // with a NaN coordinate) fits every side and sits in no order: then the scan of every row stays
+        // (`scan_triples`).
+        //
+        // Only the pairs that might fit some side are sorted: a distance more than a micrometre outside every
+        // side's side ± tolerance misses each by more than its tolerance (near those bounds, well under ten
+        // metres, a difference rounds by less than 10⁻¹² mm), so it is in no run, and leaving it out of the order
+        // keeps each run whole and the pairs before and after it as they were.
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in 0..segments {
+            if let Some((_, sides)) = anchor_sides(model, s) {
+                for side in sides {
+                    lo = lo.min(side - anchor_tol(side));
+                    hi = hi.max(side + anchor_tol(side));
+                }
+            }
+        }
+        let (lo, hi) = (lo - 1e-6, hi + 1e-6);
+        let mut by_distance: Vec<(f64, u32, u32)> = Vec::new();
+        let mut ordered = true;
+        for a in 0..m {
+            for b in a + 1..m {
+                let v = d[a * m + b];
+                ordered &= !v.is_nan();
+                if v >= lo && v <= hi {
+                    by_distance.push((v, a as u32, b as u32));
+                }
+            }
+        }
+        if ordered {
+            by_distance.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+        }
+        let words = m.div_ceil(64);
+        // Per point, the points whose distance to it fits side ab, and side ac (never the point itself: the scan
+        // wants p ≠ q and r ≠ p).
+        let (mut fit_ab, mut fit_ac): (Vec<u64>, Vec<u64>) = (Vec::new(), Vec::new());
+        let flag_run = |side: f64, rows: &mut Vec<u64>| {
+            let tol = anchor_tol(side);
+            rows.clear();
+            rows.resize(m * words, 0);
+            // Below the side the distances that miss by too much come first.
+            let start =
+                by_distance.partition_point(|e| e.0 < side && !fits((e.0 - side).abs(), tol));
+            for &(v, a, b) in &by_distance[start..] {
+                if !fits((v - side).abs(), tol) {
+                    break;
+                }
+                let (a, b) = (a as usize, b as usize);
+                rows[a * words + b / 64] |= 1 << (b % 64);
+                rows[b * words + a / 64] |= 1 << (a % 64);
+            }
+        };
+        // The set bits of a row, ascending: the order the scan meets the points in.
+        fn each_bit(row: &[u64]) -> impl Iterator<Item = usize> + '_ {
+            row.iter().enumerate().flat_map(|(w, &word)| {
+                let mut rest = word;
+                std::iter::from_fn(move || {
+                    (rest != 0).then(|| {
+                        let bit = rest.trailing_zeros() as usize;
+                        rest &= rest - 1;
+                        w * 64 + bit
+                    })
+                })
+            })
+        }
         for (s, list) in triples.iter_mut().enumerate() {
             let Some((_, [dab, dac, dbc])) = anchor_sides(model, s) else {
                 continue;
             };
-            // The scan in `articulate` rules out a pair whose miss is over the tolerance; a NaN one it keeps,
-            // which the negated comparison says in one instruction (`miss <= tol || miss.is_nan()` took two).
-            #[allow(clippy::neg_cmp_op_on_partial_ord)]
-            let fits = |miss: f64, tol: f64| !(miss > tol);
+            if !ordered {
+                *list = scan_triples(&d, m, [dab, dac, dbc]);
+                continue;
+            }
+            flag_run(dab, &mut fit_ab);
+            flag_run(dac, &mut fit_ac);
             for p in 0..m {
-                third.clear();
-                third.extend(
-                    (0..m as u32)
-                        .filter(|&r| fits((d[p * m + r as usize] - dac).abs(), anchor_tol(dac))),
-                );
-                // No r for this p, so no triple whatever q is.
-                if third.is_empty() {
+                let ac = &fit_ac[p * words..(p + 1) * words];
+                if ac.iter().all(|&w| w == 0) {
                     continue;
                 }
-                for q in 0..m {
-                    if p == q || !fits((d[p * m + q] - dab).abs(), anchor_tol(dab)) {
-                        continue;
-                    }
-                    for &r in &third {
-                        let r = r as usize;
-                        if r != p && r != q && fits((d[q * m + r] - dbc).abs(), anchor_tol(dbc)) {
+                for q in each_bit(&fit_ab[p * words..(p + 1) * words]) {
+                    for r in each_bit(ac) {
+                        if r != q && fits((d[q * m + r] - dbc).abs(), anchor_tol(dbc)) {
                             list.push([p as u32, q as u32, r as u32]);
                         }
                     }
@@ -1657,6 +1755,35 @@ mod tests {
                 "case {case}: only {within} queries within the cap"
             );
         }
+    }
+
+    #[test]
+    fn the_spacing_lists_the_triples_the_scan_finds() {
+        let template = crate::template::Template::paper14();
+        let model = BodyModel::new(&template);
+        assert!((0..model.segments.len()).any(|s| anchor_sides(&model, s).is_some()));
+        let mut next = crate::registration::test_sequence(0x9e37_79b9_7f4a_7c15);
+        let mut found = 0;
+        for case in 0..30 {
+            let m = 3 + case * 3;
+            // Clustered points (sides of a few centimetres to half a metre occur often), one with a NaN now
+            // and then, which fits every side.
+            let mut points: Vec<Point3<f64>> = (0..m)
+                .map(|_| Point3::new(400.0 * next(), 300.0 * next(), 900.0 * next()))
+                .collect();
+            if case % 5 == 4 {
+                points[m / 2].y = f64::NAN;
+            }
+            let sp = Spacing::new(&model, &points);
+            let d = pairwise_distances(&points);
+            for s in 0..model.segments.len() {
+                let want = anchor_sides(&model, s)
+                    .map_or_else(Vec::new, |(_, sides)| scan_triples(&d, m, sides));
+                assert_eq!(sp.triples[s], want, "case {case}, segment {s}");
+                found += want.len();
+            }
+        }
+        assert!(found > 1000, "{found} triples");
     }
 
     #[test]
