@@ -51,9 +51,9 @@ pub fn drop_loose_pairs(
     // Whether markers a and b stay rigid (their 10th–90th percentile range within `spread` tolerances), or
     // `None` with too few frames naming both.
     let rigid = |a: usize, b: usize, tol: Option<f64>| -> Option<bool> {
-        let mut d: Vec<f64> = seen
+        let mut d: Vec<u64> = seen
             .iter()
-            .filter_map(|at| Some((at[a]? - at[b]?).norm()))
+            .filter_map(|at| Some((at[a]? - at[b]?).norm().to_bits()))
             .collect();
         if d.len() < opts.min_frames.max(2) {
             return None;
@@ -110,19 +110,38 @@ pub fn drop_loose_pairs(
     Some((refined, dropped))
 }
 
-/// The values at the 10th, 50th and 90th percentile positions (`len / 10`, `len / 2`, `len * 9 / 10`) of `d` sorted,
-/// by three selections instead of a sort, at about a third of its cost. `d` is left partly ordered; not empty.
-fn deciles(d: &mut [f64]) -> (f64, f64, f64) {
+/// The values at the 10th, 50th and 90th percentile positions (`len / 10`, `len / 2`, `len * 9 / 10`) of `d`
+/// sorted by `f64::total_cmp`, given as the values' bits; `d` is left partly ordered; not empty.
+///
+/// Distances are norms, never negative, and `total_cmp` orders floats whose sign bit is clear exactly as their
+/// bits order as unsigned integers (positive NaNs above infinity included): then the selections compare the bits
+/// themselves, each comparison an integer one. With some sign bit set (a NaN from an invalid operation) the
+/// floats are selected with `total_cmp` itself.
+fn deciles(d: &mut [u64]) -> (f64, f64, f64) {
+    if d.iter().all(|&x| x >> 63 == 0) {
+        let (lo, mid, hi) = deciles_by(d, u64::cmp);
+        return (f64::from_bits(lo), f64::from_bits(mid), f64::from_bits(hi));
+    }
+    let mut f: Vec<f64> = d.iter().map(|&x| f64::from_bits(x)).collect();
+    deciles_by(&mut f, f64::total_cmp)
+}
+
+/// The values at the 10th, 50th and 90th percentile positions of `d` sorted by `cmp`, by three selections instead
+/// of a sort, at about a third of its cost.
+fn deciles_by<T: Copy>(
+    d: &mut [T],
+    cmp: impl Fn(&T, &T) -> std::cmp::Ordering + Copy,
+) -> (T, T, T) {
     let len = d.len();
-    let (below, &mut mid, above) = d.select_nth_unstable_by(len / 2, f64::total_cmp);
+    let (below, &mut mid, above) = d.select_nth_unstable_by(len / 2, cmp);
     let lo = if len / 10 < len / 2 {
-        *below.select_nth_unstable_by(len / 10, f64::total_cmp).1
+        *below.select_nth_unstable_by(len / 10, cmp).1
     } else {
         mid
     };
     let hi = if len * 9 / 10 > len / 2 {
         *above
-            .select_nth_unstable_by(len * 9 / 10 - len / 2 - 1, f64::total_cmp)
+            .select_nth_unstable_by(len * 9 / 10 - len / 2 - 1, cmp)
             .1
     } else {
         mid
@@ -142,10 +161,24 @@ mod tests {
         // Every length from one up, with repeated values, against the sort they replace.
         for len in 1..60usize {
             let mut d: Vec<f64> = (0..len).map(|i| ((i * 37) % 23) as f64 * 1.5).collect();
+            // Now and then an infinity, a NaN of either sign (with a negative one the floats' own order is used).
+            if len % 7 == 3 {
+                d[len / 3] = f64::INFINITY;
+                d[len / 2] = f64::NAN;
+            }
+            if len % 11 == 5 {
+                d[len - 1] = -f64::NAN;
+            }
             let mut sorted = d.clone();
             sorted.sort_by(f64::total_cmp);
             let want = (sorted[len / 10], sorted[len / 2], sorted[len * 9 / 10]);
-            assert_eq!(deciles(&mut d), want, "{len} distances");
+            let mut bits: Vec<u64> = d.iter().map(|x| x.to_bits()).collect();
+            let got = deciles(&mut bits);
+            let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+            assert!(
+                same(got.0, want.0) && same(got.1, want.1) && same(got.2, want.2),
+                "{len} distances: {got:?} against {want:?}"
+            );
         }
     }
 
