@@ -497,7 +497,7 @@ pub fn jump_threshold(trial: &Trial, floor: f64) -> f64 {
             if let (Some(a), Some(b), Some(c)) =
                 (trial.get(f, t), trial.get(f - 1, t), trial.get(f - 2, t))
             {
-                acc.push((a.coords - 2.0 * b.coords + c.coords).norm());
+                acc.push((a.coords - 2.0 * b.coords + c.coords).norm().to_bits());
             }
         }
     }
@@ -505,8 +505,16 @@ pub fn jump_threshold(trial: &Trial, floor: f64) -> f64 {
         return floor;
     }
     // The element a full sort would put there (a total order has one), without sorting up to 50 000 values.
+    // Norms are never negative, and `total_cmp` orders floats with a clear sign bit as their bits order as
+    // unsigned integers: then the selection compares the bits (the same element), else the floats themselves.
     let at = ((acc.len() - 1) as f64 * 0.99) as usize;
-    let q99 = *acc.select_nth_unstable_by(at, f64::total_cmp).1;
+    // (The values are kept as their bits.)
+    let q99 = if acc.iter().all(|&x| x >> 63 == 0) {
+        f64::from_bits(*acc.select_nth_unstable(at).1)
+    } else {
+        let mut floats: Vec<f64> = acc.iter().map(|&x| f64::from_bits(x)).collect();
+        *floats.select_nth_unstable_by(at, f64::total_cmp).1
+    };
     floor.max(3.0 * q99)
 }
 
