@@ -1406,6 +1406,13 @@ struct SortedCloud {
     y: Vec<f64>,
     z: Vec<f64>,
     index: Vec<usize>,
+    /// Where a run starts, roughly, in one step instead of a bisection: the keys' span cut into as many equal
+    /// buckets as there are keys, the bucket of `v` being `(v - base) * scale` rounded down (the last taking the
+    /// top), and `start[t]` the first position in bucket `t` or after it. A hint only: [`SortedCloud::run_start`]
+    /// is exact whatever it says.
+    base: f64,
+    scale: f64,
+    start: Vec<u32>,
 }
 
 impl SortedCloud {
@@ -1418,14 +1425,56 @@ impl SortedCloud {
         let (axis, _) = widest_axis(points.iter().map(|(_, p)| p));
         let mut order = points;
         order.sort_by(|a, b| a.1[axis].total_cmp(&b.1[axis]).then(a.0.cmp(&b.0)));
+        let key: Vec<f64> = order.iter().map(|(_, p)| p[axis]).collect();
+        let buckets = key.len().max(1);
+        let base = key.first().copied().unwrap_or(0.0);
+        let width = (key.last().copied().unwrap_or(0.0) - base) / buckets as f64;
+        // An empty or infinite span puts every key in the first bucket: still exact, only slower.
+        let scale = if width.is_finite() && width > 0.0 {
+            1.0 / width
+        } else {
+            0.0
+        };
+        // The bucket never decreases as the key grows (each step of it rounds monotonically), so the keys in
+        // bucket t or after it are a suffix of the sorted keys.
+        let mut start = vec![0u32; buckets + 1];
+        for &v in &key {
+            start[(((v - base) * scale) as usize).min(buckets - 1) + 1] += 1;
+        }
+        for t in 0..buckets {
+            start[t + 1] += start[t];
+        }
         SortedCloud {
             axis,
-            key: order.iter().map(|(_, p)| p[axis]).collect(),
+            key,
             x: order.iter().map(|(_, p)| p.x).collect(),
             y: order.iter().map(|(_, p)| p.y).collect(),
             z: order.iter().map(|(_, p)| p.z).collect(),
             index: order.iter().map(|(j, _)| *j).collect(),
+            base,
+            scale,
+            start,
         }
+    }
+
+    /// The first position whose key `a` has `a - qa > -cut` (the first within `cut` of `qa` along the axis, as
+    /// the distance computes the offset): the bisection `partition_point(|&a| a - qa <= -cut)`, whose test holds
+    /// for the keys before that position and none after (the keys ascend and rounding is monotone). From the
+    /// bucket hint it walks on while the test holds; a hint already past the position (only by rounding at a
+    /// bucket's edge) bisects what lies before it.
+    fn run_start(&self, qa: f64, cut: f64) -> usize {
+        let before = |k: usize| self.key[k] - qa <= -cut;
+        // A saturating conversion, 0 for NaN; a signed one is the cheaper.
+        let t = (((qa - cut - self.base) * self.scale) as i64).clamp(0, self.start.len() as i64 - 2)
+            as usize;
+        let mut k = self.start[t] as usize;
+        if k > 0 && !before(k - 1) {
+            return self.key[..k].partition_point(|&a| a - qa <= -cut);
+        }
+        while k < self.key.len() && before(k) {
+            k += 1;
+        }
+        k
     }
 
     /// The nearest point to `q` (its input index, the first of equals, and its squared distance) when it is
@@ -1439,7 +1488,7 @@ impl SortedCloud {
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn nearest_within(&self, q: &Point3<f64>, cut: f64) -> Option<(usize, f64)> {
         let qa = q[self.axis];
-        let from = self.key.partition_point(|&a| a - qa <= -cut);
+        let from = self.run_start(qa, cut);
         let (mut best, mut at) = (f64::INFINITY, usize::MAX);
         for k in from..self.key.len() {
             if !(self.key[k] - qa < cut) {
@@ -1463,7 +1512,7 @@ impl SortedCloud {
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn nearest_d2_capped(&self, q: &Point3<f64>, cut: f64, keep: &[bool]) -> f64 {
         let qa = q[self.axis];
-        let from = self.key.partition_point(|&a| a - qa <= -cut);
+        let from = self.run_start(qa, cut);
         let mut best = f64::INFINITY;
         // The keys ascend, so `a - qa < cut` holds up to a point and no further: the run ends at the first that
         // fails it, where the bisection for its end would put it.
