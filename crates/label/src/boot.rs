@@ -76,10 +76,15 @@ pub struct BodyModel {
     /// ../shared/data, under 3 mm for the standing ones). Only then do `bounds` say how far apart two markers on
     /// different segments may be; a static trial's bounds are one pose's.
     pub dynamic: bool,
-    /// Dense `n × n`: whether two markers are under 450 mm apart in the reference pose ([`grow`]'s neighbours),
-    /// made once here rather than a root per missing marker and placed marker in every round of every boot.
-    reference_near: Vec<bool>,
+    /// Per marker i, the markers k that [`grow`] measures it against when they are placed (bounds known, under
+    /// 450 mm apart in the reference pose), ascending, with the bounds (lo, hi), their middle and half-width (at
+    /// least 1 mm): the same for every row of every round of every boot, so worked out once here (they were a
+    /// root per missing and placed marker, then a scan of all markers per row).
+    grow_pairs: Vec<Vec<GrowPair>>,
 }
+
+/// One of [`BodyModel`]'s `grow_pairs`: the other marker, the pair's bounds (lo, hi), their middle and half-width.
+type GrowPair = (usize, f64, f64, f64, f64);
 
 /// Markers the global rotation search scores on, at most.
 pub const COARSE_MARKERS: usize = 24;
@@ -194,8 +199,20 @@ impl BodyModel {
                 bounds[b * n + a] = (lo, hi);
             }
         }
-        let reference_near = (0..n * n)
+        let reference_near: Vec<bool> = (0..n * n)
             .map(|e| (reference[e / n] - reference[e % n]).norm() < 450.0)
+            .collect();
+        // Bounds known and near in the reference pose, in the order of k.
+        let grow_pairs = (0..n)
+            .map(|i| {
+                (0..n)
+                    .filter_map(|k| {
+                        let (lo, hi) = bounds[i * n + k];
+                        (lo.is_finite() && reference_near[i * n + k])
+                            .then(|| (k, lo, hi, 0.5 * (lo + hi), (0.5 * (hi - lo)).max(1.0)))
+                    })
+                    .collect()
+            })
             .collect();
         BodyModel {
             names,
@@ -214,7 +231,7 @@ impl BodyModel {
             grid_coarse,
             coarse,
             dynamic,
-            reference_near,
+            grow_pairs,
         }
     }
 
@@ -1150,12 +1167,13 @@ fn grow_with(
         cost.resize(rows.len() * cols.len(), f64::INFINITY);
         for (a, &i) in rows.iter().enumerate() {
             near.clear();
-            near.extend(assignment.iter().enumerate().filter_map(|(k, at)| {
-                let j = (*at)?;
-                let (lo, hi) = model.bounds[i * n + k];
-                (lo.is_finite() && model.reference_near[i * n + k])
-                    .then(|| (j, lo, hi, 0.5 * (lo + hi), (0.5 * (hi - lo)).max(1.0)))
-            }));
+            near.extend(
+                model.grow_pairs[i]
+                    .iter()
+                    .filter_map(|&(k, lo, hi, mid, half)| {
+                        Some((assignment[k]?, lo, hi, mid, half))
+                    }),
+            );
             if near.len() < 2 {
                 continue;
             }
