@@ -1566,8 +1566,11 @@ struct CoarseCloud {
     axis: usize,
     origin: f64,
     width: f64,
-    /// Where each slab's points start in the sorted coordinates; one more entry, the end of the last.
-    start: Vec<usize>,
+    /// For each slab index plus one that a query can take, the run of sorted points it scans (from the start of
+    /// the first of [`scanned_slabs`] to the end of the last), worked out once here rather than per query.
+    runs: Vec<(usize, usize)>,
+    /// The number of slabs plus one, as a float: the bound a query's slab position must stay under.
+    past_last: f64,
     /// For each slab index plus one that a query can take (see `nearest2_capped`), the box around the points of
     /// the slabs it scans, as (least, greatest) single-precision coordinate per axis.
     boxes: Vec<[(f32, f32); 3]>,
@@ -1616,6 +1619,12 @@ impl CoarseCloud {
         };
         let (x, y, z): (Vec<f32>, Vec<f32>, Vec<f32>) = (coord(0), coord(1), coord(2));
         // `f32::min` and `max` pass over a NaN coordinate, as the scan does (a NaN distance is never the least).
+        let runs = (0..slabs + 2)
+            .map(|s| {
+                let (first, last) = scanned_slabs(s, slabs);
+                (start[first], start[last + 1])
+            })
+            .collect();
         let boxes = (0..slabs + 2)
             .map(|s| {
                 let (first, last) = scanned_slabs(s, slabs);
@@ -1636,7 +1645,8 @@ impl CoarseCloud {
             axis,
             origin,
             width,
-            start,
+            runs,
+            past_last: (slabs + 1) as f64,
             boxes,
             cap2: (cap * cap) as f32,
         }
@@ -1647,16 +1657,14 @@ impl CoarseCloud {
     fn nearest2_capped(&self, q: &Point3<f64>) -> f64 {
         let v = (q[self.axis] - self.origin) / self.width;
         // Slabs s - 1, s and s + 1 (as far as they exist) hold every point within the cap along the axis.
-        let slabs = self.start.len() - 1;
         let cap2 = f64::from(self.cap2);
-        if !(v > -1.0 && v < (slabs + 1) as f64) {
+        if !(v > -1.0 && v < self.past_last) {
             return cap2;
         }
         // The slab's index plus one, so that slab -1 is 0; under 4098, so through `u32`, whose conversion is
         // the cheaper.
         let s = (v + 1.0) as u32 as usize;
-        let (first, last) = scanned_slabs(s, slabs);
-        let (from, to) = (self.start[first], self.start[last + 1]);
+        let (from, to) = self.runs[s];
         if from >= to {
             return cap2;
         }
