@@ -1568,14 +1568,16 @@ struct CoarseCloud {
     width: f64,
     /// For each slab index plus one that a query can take, the run of sorted points it scans (from the start of
     /// the first of [`scanned_slabs`] to the end of the last), worked out once here rather than per query.
-    runs: Vec<(usize, usize)>,
+    /// With each run, the box around its points, as (least, greatest) single-precision coordinate per axis (see
+    /// `nearest2_capped`); the two read in one look-up.
+    runs: Vec<(usize, usize, SlabBox)>,
     /// The number of slabs plus one, as a float: the bound a query's slab position must stay under.
     past_last: f64,
-    /// For each slab index plus one that a query can take (see `nearest2_capped`), the box around the points of
-    /// the slabs it scans, as (least, greatest) single-precision coordinate per axis.
-    boxes: Vec<[(f32, f32); 3]>,
     cap2: f32,
 }
+
+/// The (least, greatest) single-precision coordinate on each axis of the points a [`CoarseCloud`] query scans.
+type SlabBox = [(f32, f32); 3];
 
 /// The first and last of `slabs` slabs a [`CoarseCloud`] query scans, for its slab's index plus one `s` (0 for a
 /// query just before the first slab): its own slab and the two beside it, as far as they exist. The query and the
@@ -1622,20 +1624,15 @@ impl CoarseCloud {
         let runs = (0..slabs + 2)
             .map(|s| {
                 let (first, last) = scanned_slabs(s, slabs);
-                (start[first], start[last + 1])
-            })
-            .collect();
-        let boxes = (0..slabs + 2)
-            .map(|s| {
-                let (first, last) = scanned_slabs(s, slabs);
                 let run = start[first]..start[last + 1];
-                [&x, &y, &z].map(|c| {
+                let bounds = [&x, &y, &z].map(|c| {
                     c[run.clone()]
                         .iter()
                         .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
                             (lo.min(v), hi.max(v))
                         })
-                })
+                });
+                (run.start, run.end, bounds)
             })
             .collect();
         CoarseCloud {
@@ -1647,7 +1644,6 @@ impl CoarseCloud {
             width,
             runs,
             past_last: (slabs + 1) as f64,
-            boxes,
             cap2: (cap * cap) as f32,
         }
     }
@@ -1664,7 +1660,7 @@ impl CoarseCloud {
         // The slab's index plus one, so that slab -1 is 0; under 4098, so through `u32`, whose conversion is
         // the cheaper.
         let s = (v + 1.0) as u32 as usize;
-        let (from, to) = self.runs[s];
+        let (from, to, [bx, by, bz]) = self.runs[s];
         if from >= to {
             return cap2;
         }
@@ -1680,7 +1676,6 @@ impl CoarseCloud {
             let g = if below > above { below } else { above };
             if g > 0.0 { g } else { 0.0 }
         };
-        let [bx, by, bz] = self.boxes[s];
         let (gx, gy, gz) = (gap(qx, bx), gap(qy, by), gap(qz, bz));
         if gx * gx + gy * gy + gz * gz >= self.cap2 {
             return cap2;
