@@ -436,7 +436,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     }
     let mut assigner = Assigner::new();
     let spacing = Spacing::new(model, points);
-    let cloud = SortedCloud::new(points.iter().copied());
+    let cloud = &spacing.cloud;
     let mut best: Option<Boot> = None;
     // The global fits refined so far, bit for bit. Two starts often converge to the same fit, and refining a fit
     // again gives the same candidate to the bit, whose score is then not below the best (it is at most equal to
@@ -448,7 +448,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
             Translation3::from(data_centre.coords - r * model.centre.coords),
             UnitQuaternion::from_rotation_matrix(&r),
         );
-        let global = trimmed_icp(&model.reference, points, &cloud, init, &mut icp_scratch);
+        let global = trimmed_icp(&model.reference, points, cloud, init, &mut icp_scratch);
         let key = isometry_bits(&global);
         if refined.contains(&key) {
             continue;
@@ -653,8 +653,16 @@ pub fn articulate(
     const CAP: f64 = 30.0;
     let mut is_near: Vec<bool> = Vec::new();
     let mut own_spacing: Option<Vec<f64>> = None;
-    // The segment fits below ask for nearest points thousands of times per call: over lane-wise clouds.
-    let free_cloud = SortedCloud::new(free.iter().map(|&j| points[j]));
+    // The segment fits below ask for nearest points thousands of times per call: over a sorted cloud. With every
+    // point free it is the cloud of all of them in their order, which a boot's spacing holds already.
+    let own_cloud;
+    let free_cloud = match (spacing, used) {
+        (Some(sp), None) => &sp.cloud,
+        _ => {
+            own_cloud = SortedCloud::new(free.iter().map(|&j| points[j]));
+            &own_cloud
+        }
+    };
     let mut icp_scratch = IcpScratch::default();
     // The free points within reach of the segment at hand (one buffer for all the segments), and which of the
     // free points (by their index in `free`) they are.
@@ -728,7 +736,7 @@ pub fn articulate(
             seg,
             points,
             &free,
-            &free_cloud,
+            free_cloud,
             *global,
             &mut icp_scratch,
         );
@@ -831,7 +839,7 @@ pub fn articulate(
                 seg,
                 points,
                 &free,
-                &free_cloud,
+                free_cloud,
                 best.t,
                 &mut icp_scratch,
             );
@@ -883,6 +891,9 @@ pub struct Spacing {
     triples: Vec<Vec<[u32; 3]>>,
     /// Per segment, the placement on each of `triples`, once asked for.
     placed: Vec<Vec<OnceCell<Option<Isometry3<f64>>>>>,
+    /// The points as a sorted cloud, in their order: the boot's ICP and every candidate's articulation (all
+    /// points free) query the same one.
+    cloud: SortedCloud,
 }
 
 /// The point triples (p, q, r) whose distances `d` (row-major `m × m`) fit an anchor's sides |ab|, |ac|, |bc|, in
@@ -1048,6 +1059,7 @@ impl Spacing {
             d,
             triples,
             placed,
+            cloud: SortedCloud::new(points.iter().copied()),
         }
     }
 
