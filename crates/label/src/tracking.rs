@@ -1701,6 +1701,7 @@ pub fn cross_check_boots(
         }
     }
     let mut at = vec![None; n];
+    let checks: usize = near.iter().map(Vec::len).sum();
     let (mut kept, mut trial) = (Sums::default(), Sums::default());
     let mut renamed = vec![false; nf];
     let named_in = |names: &[Option<u32>]| -> usize {
@@ -1736,6 +1737,14 @@ pub fn cross_check_boots(
         trial.terms.clear();
         trial.start.clear();
         trial.before.clear();
+        // A renaming keeps about as many terms as the labelling it renames: room for those at once, rather than
+        // a copy of the buffer at every doubling on the way there (the buffers take turns, so each grows).
+        // The first fit, from nothing, has at most one term per check per sampled frame.
+        trial.terms.reserve(if names.is_some() {
+            kept.terms.len() + kept.terms.len() / 8
+        } else {
+            sample.len() * checks
+        });
         let mut c = 0.0;
         if first > 0 {
             trial
