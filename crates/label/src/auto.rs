@@ -162,7 +162,12 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
         start: Vec::with_capacity(frames + 1),
         ..Default::default()
     };
-    let mut obs_traj: Vec<u32> = Vec::new();
+    // One entry per present point in each of these: counted first, so that they are made at their size rather
+    // than copied at every doubling on the way (the same entries in the same order).
+    let present = trial.points().iter().filter(|p| p.is_some()).count();
+    obs.points.reserve_exact(present);
+    obs.fragment.reserve_exact(present);
+    let mut obs_traj: Vec<u32> = Vec::with_capacity(present);
     let mut frag_of_traj: Vec<u32> = vec![NO_FRAGMENT; nt];
     let mut history: Vec<[Option<Point3<f64>>; 2]> = vec![[None, None]; nt];
     let mut frag_traj: Vec<(usize, usize)> = Vec::new();
