@@ -442,7 +442,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     // again gives the same candidate to the bit, whose score is then not below the best (it is at most equal to
     // the one it repeats): it could never be kept.
     let mut refined: Vec<[u64; 7]> = Vec::with_capacity(chosen.len());
-    let mut icp_scratch = IcpScratch::default();
+    let mut icp_scratch = IcpScratch::with_capacity(model.len());
     for r in chosen {
         let init = Isometry3::from_parts(
             Translation3::from(data_centre.coords - r * model.centre.coords),
@@ -663,10 +663,10 @@ pub fn articulate(
             &own_cloud
         }
     };
-    let mut icp_scratch = IcpScratch::default();
+    let mut icp_scratch = IcpScratch::with_capacity(model.len());
     // The free points within reach of the segment at hand (one buffer for all the segments), and which of the
     // free points (by their index in `free`) they are.
-    let mut near: Vec<usize> = Vec::new();
+    let mut near: Vec<usize> = Vec::with_capacity(free.len());
     let mut near_free: Vec<bool> = vec![false; free.len()];
     // Capped fit of a segment's markers to the points near it; stops as soon as it exceeds `limit`. Says whether
     // it went through every marker, when it is the whole fit. Each marker's nearest squared distance is capped
@@ -1284,7 +1284,6 @@ fn trimmed_icp(
 
 /// The buffers of [`shrinking_icp`], kept by a caller that runs it many times (every segment of an
 /// articulation, every candidate of a boot) rather than allocated and grown again in each run.
-#[derive(Default)]
 struct IcpScratch {
     src: Vec<Point3<f64>>,
     dst: Vec<Point3<f64>>,
@@ -1295,6 +1294,19 @@ struct IcpScratch {
     /// Which reference points the step's pairs use, and which the last fit used (the fit that made `t`).
     used: Vec<bool>,
     used_before: Vec<bool>,
+}
+
+impl IcpScratch {
+    /// Room for `n` reference points in each buffer (the runs ask for no more than the template's markers).
+    fn with_capacity(n: usize) -> IcpScratch {
+        IcpScratch {
+            src: Vec::with_capacity(n),
+            dst: Vec::with_capacity(n),
+            nearest: Vec::with_capacity(n),
+            used: Vec::with_capacity(n),
+            used_before: Vec::with_capacity(n),
+        }
+    }
 }
 
 /// The steps of [`trimmed_icp`] and [`segment_icp`]: under each cut-off in turn, every reference point (placed
