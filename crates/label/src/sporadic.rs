@@ -94,6 +94,7 @@ mod tests {
             start,
             points: vec![Point3::origin(); fragment.len()],
             fragment,
+            ..Default::default()
         }
     }
 
