@@ -439,8 +439,8 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     let cloud = &spacing.cloud;
     let mut best: Option<Boot> = None;
     // The global fits refined so far, bit for bit. Two starts often converge to the same fit, and refining a fit
-    // again gives the same candidate to the bit, whose score is then not below the best (it is at most equal to
-    // the one it repeats): it could never be kept.
+    // again gives the same candidate to the bit: its score equals the one it repeats, which is no lower than the
+    // best since, so it could never be kept.
     let mut refined: Vec<[u64; 7]> = Vec::with_capacity(chosen.len());
     let mut icp_scratch = IcpScratch::with_capacity(model.len());
     for r in chosen {
