@@ -1504,6 +1504,8 @@ impl SortedCloud {
     /// for the keys before that position and none after (the keys ascend and rounding is monotone). From the
     /// bucket hint it walks on while the test holds; a hint already past the position (only by rounding at a
     /// bucket's edge) bisects what lies before it.
+    // Inlined into its two callers: a call per query (thousands per boot) cost more than the walk.
+    #[inline(always)]
     fn run_start(&self, qa: f64, cut: f64) -> usize {
         let before = |k: usize| self.key[k] - qa <= -cut;
         // A saturating conversion, 0 for NaN; a signed one is the cheaper.
