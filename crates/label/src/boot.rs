@@ -76,10 +76,15 @@ pub struct BodyModel {
     /// ../shared/data, under 3 mm for the standing ones). Only then do `bounds` say how far apart two markers on
     /// different segments may be; a static trial's bounds are one pose's.
     pub dynamic: bool,
-    /// Dense `n × n`: whether two markers are under 450 mm apart in the reference pose ([`grow`]'s neighbours),
-    /// made once here rather than a root per missing marker and placed marker in every round of every boot.
-    reference_near: Vec<bool>,
+    /// Per marker i, the markers k that [`grow`] measures it against when they are placed (bounds known, under
+    /// 450 mm apart in the reference pose), ascending, with the bounds (lo, hi), their middle and half-width (at
+    /// least 1 mm): the same for every row of every round of every boot, so worked out once here (they were a
+    /// root per missing and placed marker, then a scan of all markers per row).
+    grow_pairs: Vec<Vec<GrowPair>>,
 }
+
+/// One of [`BodyModel`]'s `grow_pairs`: the other marker, the pair's bounds (lo, hi), their middle and half-width.
+type GrowPair = (usize, f64, f64, f64, f64);
 
 /// Markers the global rotation search scores on, at most.
 pub const COARSE_MARKERS: usize = 24;
@@ -194,8 +199,20 @@ impl BodyModel {
                 bounds[b * n + a] = (lo, hi);
             }
         }
-        let reference_near = (0..n * n)
+        let reference_near: Vec<bool> = (0..n * n)
             .map(|e| (reference[e / n] - reference[e % n]).norm() < 450.0)
+            .collect();
+        // Bounds known and near in the reference pose, in the order of k.
+        let grow_pairs = (0..n)
+            .map(|i| {
+                (0..n)
+                    .filter_map(|k| {
+                        let (lo, hi) = bounds[i * n + k];
+                        (lo.is_finite() && reference_near[i * n + k])
+                            .then(|| (k, lo, hi, 0.5 * (lo + hi), (0.5 * (hi - lo)).max(1.0)))
+                    })
+                    .collect()
+            })
             .collect();
         BodyModel {
             names,
@@ -214,7 +231,7 @@ impl BodyModel {
             grid_coarse,
             coarse,
             dynamic,
-            reference_near,
+            grow_pairs,
         }
     }
 
@@ -419,15 +436,38 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     }
     let mut assigner = Assigner::new();
     let spacing = Spacing::new(model, points);
-    let cloud = SortedCloud::new(points.iter().copied());
+    let cloud = &spacing.cloud;
     let mut best: Option<Boot> = None;
+    // The global fits refined so far, bit for bit. Two starts often converge to the same fit, and refining a fit
+    // again gives the same candidate to the bit: its score equals the one it repeats, which is no lower than the
+    // best since, so it could never be kept.
+    let mut refined: Vec<[u64; 7]> = Vec::with_capacity(chosen.len());
+    let mut icp_scratch = IcpScratch::with_capacity(model.len());
     for r in chosen {
         let init = Isometry3::from_parts(
             Translation3::from(data_centre.coords - r * model.centre.coords),
             UnitQuaternion::from_rotation_matrix(&r),
         );
-        let global = trimmed_icp(&model.reference, points, &cloud, init);
-        let candidate = refine_and_verify(model, points, &spacing, global, options, &mut assigner);
+        let global = trimmed_icp(&model.reference, points, cloud, init, &mut icp_scratch);
+        let key = isometry_bits(&global);
+        if refined.contains(&key) {
+            continue;
+        }
+        refined.push(key);
+        // A candidate replaces the best only with a lower score, so one whose score is sure not to be lower is
+        // given up as soon as that is sure (see `refine_below`); only the best is returned.
+        let beat = best.as_ref().map_or(f64::INFINITY, |b| b.score);
+        let Some(candidate) = refine_below(
+            model,
+            points,
+            &spacing,
+            global,
+            options,
+            &mut assigner,
+            beat,
+        ) else {
+            continue;
+        };
         let better = match &best {
             None => true,
             Some(b) => candidate.score < b.score,
@@ -439,6 +479,20 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     best
 }
 
+/// The bits of an isometry's translation and rotation quaternion: equal exactly when every number is.
+fn isometry_bits(t: &Isometry3<f64>) -> [u64; 7] {
+    let (v, q) = (&t.translation.vector, t.rotation.coords);
+    [
+        v.x.to_bits(),
+        v.y.to_bits(),
+        v.z.to_bits(),
+        q.x.to_bits(),
+        q.y.to_bits(),
+        q.z.to_bits(),
+        q.w.to_bits(),
+    ]
+}
+
 /// Group-wise refinement, optimal assignment and pair-distance verification of one global hypothesis.
 pub fn refine_and_verify(
     model: &BodyModel,
@@ -448,14 +502,42 @@ pub fn refine_and_verify(
     options: &BootOptions,
     assigner: &mut Assigner,
 ) -> Boot {
+    refine_below(
+        model,
+        points,
+        spacing,
+        global,
+        options,
+        assigner,
+        f64::INFINITY,
+    )
+    .expect("no score is below an infinite bound")
+}
+
+/// [`refine_and_verify`], given up (`None`) once its score is sure to be no lower than `beat`.
+///
+/// After the first verification the score can be bounded from below without growing: a marker assigned then
+/// keeps its point through [`grow`] (which only fills missing markers) and costs either its residual plus a
+/// quarter of its capped rigid distance, or the full gate when the last check drops it; a missing marker costs
+/// at least half the gate when it is grown and the full gate when not, and at most one missing marker per free
+/// point can be grown. Every term is non-negative, so the score's sums are at least these, up to rounding: the
+/// bound is taken a part in 10⁹ lower, far more than the rounding of a hundred-term sum (~10⁻¹⁴ of it).
+fn refine_below(
+    model: &BodyModel,
+    points: &[Point3<f64>],
+    spacing: &Spacing,
+    global: Isometry3<f64>,
+    options: &BootOptions,
+    assigner: &mut Assigner,
+    beat: f64,
+) -> Option<Boot> {
     let n = model.len();
     let m = points.len();
     let pred = articulate(model, points, Some(spacing), &global, None, None);
-    let mut cost = vec![0.0; n * m];
-    for i in 0..n {
-        for j in 0..m {
-            cost[i * m + j] = (points[j] - pred[i]).norm();
-        }
+    // Every entry is written, row by row: pushed in that order rather than zeroed first and overwritten.
+    let mut cost = Vec::with_capacity(n * m);
+    for p in &pred {
+        cost.extend(points.iter().map(|q| (q - p).norm()));
     }
     let mut assignment = assigner.assign(n, m, &cost, &vec![options.gate_mm; n]);
     // Verify: drop markers whose pair distances disagree with the template, worst first, until all agree.
@@ -479,7 +561,25 @@ pub fn refine_and_verify(
             None => break,
         }
     }
-    let grown = grow(model, points, spacing, &mut assignment);
+    if beat.is_finite() {
+        let gate = options.gate_mm;
+        let mut bound = 0.0;
+        let mut placed = 0;
+        for (i, a) in assignment.iter().enumerate() {
+            if let Some(j) = *a {
+                placed += 1;
+                let kept = (points[j] - pred[i]).norm()
+                    + 0.25 * (points[j] - global * model.reference[i]).norm().min(150.0);
+                bound += kept.min(gate);
+            }
+        }
+        let growable = (n - placed).min(m - placed);
+        bound += growable as f64 * (gate / 2.0) + (n - placed - growable) as f64 * gate;
+        if bound * (1.0 - 1e-9) >= beat {
+            return None;
+        }
+    }
+    let grown = grow_with(model, points, spacing, &mut assignment, assigner);
     for (i, a) in assignment.iter().enumerate() {
         pos[i] = a.map(|j| points[j]);
     }
@@ -519,14 +619,14 @@ pub fn refine_and_verify(
         .sum();
     let score = residual + (n - count) as f64 * options.gate_mm + 0.25 * rigid;
     let need = (options.entrance * n.min(m) as f64).ceil().max(3.0) as usize;
-    Boot {
+    Some(Boot {
         assignment,
         verified,
         residual_mm,
         score,
         lab_from_template: global,
         accepted: verified >= need,
-    }
+    })
 }
 
 /// Predicts every marker: each segment gets its own rigid transform, the best of (a) the global fit, (b) the
@@ -553,22 +653,37 @@ pub fn articulate(
     const CAP: f64 = 30.0;
     let mut is_near: Vec<bool> = Vec::new();
     let mut own_spacing: Option<Vec<f64>> = None;
-    // The segment fits below ask for nearest points thousands of times per call: over lane-wise clouds.
-    let free_cloud = SortedCloud::new(free.iter().map(|&j| points[j]));
-    let mut near_cloud = Cloud::new([]);
-    // Capped fit of a segment's markers to the points near it; stops as soon as it exceeds `limit`. Says whether
-    // it went through every marker, when it is the whole fit.
-    let fit_within = |seg: &[usize], t: &Isometry3<f64>, near: &Cloud, limit: f64| -> (f64, bool) {
-        let mut total = 0.0;
-        for &i in seg {
-            let x = t * model.reference[i];
-            total += near.nearest_d2(&x).min(CAP * CAP);
-            if total > limit {
-                return (total, false);
-            }
+    // The segment fits below ask for nearest points thousands of times per call: over a sorted cloud. With every
+    // point free it is the cloud of all of them in their order, which a boot's spacing holds already.
+    let own_cloud;
+    let free_cloud = match (spacing, used) {
+        (Some(sp), None) => &sp.cloud,
+        _ => {
+            own_cloud = SortedCloud::new(free.iter().map(|&j| points[j]));
+            &own_cloud
         }
-        (total, true)
     };
+    let mut icp_scratch = IcpScratch::with_capacity(model.len());
+    // The free points within reach of the segment at hand (one buffer for all the segments), and which of the
+    // free points (by their index in `free`) they are.
+    let mut near: Vec<usize> = Vec::with_capacity(free.len());
+    let mut near_free: Vec<bool> = vec![false; free.len()];
+    // Capped fit of a segment's markers to the points near it; stops as soon as it exceeds `limit`. Says whether
+    // it went through every marker, when it is the whole fit. Each marker's nearest squared distance is capped
+    // at CAP², so it is looked for only among the near points within CAP of it along the free cloud's axis (see
+    // `SortedCloud::nearest_d2_capped`): the same capped value as the least over all of them.
+    let fit_within =
+        |seg: &[usize], t: &Isometry3<f64>, near: &[bool], limit: f64| -> (f64, bool) {
+            let mut total = 0.0;
+            for &i in seg {
+                let x = t * model.reference[i];
+                total += free_cloud.nearest_d2_capped(&x, CAP, near).min(CAP * CAP);
+                if total > limit {
+                    return (total, false);
+                }
+            }
+            (total, true)
+        };
     // The segment's best transform so far and its cost; its whole capped fit, when that has been made already
     // (it is again, the same sum, in the final comparison); and whether it is still the global fit, whose segment
     // ICP is made already (the same steps from the same start).
@@ -594,16 +709,19 @@ pub fn articulate(
         let prior = |t: &Isometry3<f64>| {
             1.8 * (t * centre - home).norm() + 400.0 * t.rotation.angle_to(&global.rotation)
         };
-        let near: Vec<usize> = free
-            .iter()
-            .copied()
-            .filter(|&j| (points[j] - home).norm() < 800.0)
-            .collect();
+        near.clear();
+        for (c, &j) in free.iter().enumerate() {
+            let within = (points[j] - home).norm() < 800.0;
+            near_free[c] = within;
+            if within {
+                near.push(j);
+            }
+        }
+        let near = &near;
         if near.len() < 3 {
             continue;
         }
-        near_cloud.refill(near.iter().map(|&j| points[j]));
-        let near_cloud = &near_cloud;
+        let near_cloud = &near_free[..];
         let fit =
             |seg: &[usize], t: &Isometry3<f64>| fit_within(seg, t, near_cloud, f64::INFINITY).0;
         let fit_global = fit(seg, global);
@@ -613,7 +731,15 @@ pub fn articulate(
             fit: Some(fit_global),
             global: true,
         };
-        let icp = segment_icp(model, seg, points, &free, &free_cloud, *global);
+        let icp = segment_icp(
+            model,
+            seg,
+            points,
+            &free,
+            free_cloud,
+            *global,
+            &mut icp_scratch,
+        );
         let fit_icp = fit(seg, &icp);
         let c = fit_icp + prior(&icp);
         if c < best.cost {
@@ -653,7 +779,7 @@ pub fn articulate(
                 Some(sp) => {
                     is_near.clear();
                     is_near.resize(points.len(), false);
-                    for &j in &near {
+                    for &j in near {
                         is_near[j] = true;
                     }
                     for (k, &[p, q, r]) in sp.triples[s].iter().enumerate() {
@@ -678,12 +804,12 @@ pub fn articulate(
                     let d = own_spacing.get_or_insert_with(|| pairwise_distances(points));
                     let m = points.len();
                     let dist = |p: usize, q: usize| d[p * m + q];
-                    for &p in &near {
-                        for &q in &near {
+                    for &p in near {
+                        for &q in near {
                             if p == q || (dist(p, q) - dab).abs() > anchor_tol(dab) {
                                 continue;
                             }
-                            for &r in &near {
+                            for &r in near {
                                 if r == p
                                     || r == q
                                     || (dist(p, r) - dac).abs() > anchor_tol(dac)
@@ -708,7 +834,15 @@ pub fn articulate(
         let (t, fit_t) = if best.global {
             (icp, fit_icp)
         } else {
-            let t = segment_icp(model, seg, points, &free, &free_cloud, best.t);
+            let t = segment_icp(
+                model,
+                seg,
+                points,
+                &free,
+                free_cloud,
+                best.t,
+                &mut icp_scratch,
+            );
             (t, fit(seg, &t))
         };
         let t = if fit_t <= best.fit.unwrap_or_else(|| fit(seg, &best.t)) {
@@ -757,19 +891,58 @@ pub struct Spacing {
     triples: Vec<Vec<[u32; 3]>>,
     /// Per segment, the placement on each of `triples`, once asked for.
     placed: Vec<Vec<OnceCell<Option<Isometry3<f64>>>>>,
+    /// The points as a sorted cloud, in their order: the boot's ICP and every candidate's articulation (all
+    /// points free) query the same one.
+    cloud: SortedCloud,
+}
+
+/// The point triples (p, q, r) whose distances `d` (row-major `m × m`) fit an anchor's sides |ab|, |ac|, |bc|, in
+/// the order a scan of p, then q, then r, each by index, meets them: what [`Spacing`] holds, by the plain scan.
+fn scan_triples(d: &[f64], m: usize, [dab, dac, dbc]: [f64; 3]) -> Vec<[u32; 3]> {
+    // The scan in `articulate` rules out a pair whose miss is over the tolerance; a NaN one it keeps, which the
+    // negated comparison says in one instruction (`miss <= tol || miss.is_nan()` took two).
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    let fits = |miss: f64, tol: f64| !(miss > tol);
+    let mut list = Vec::new();
+    // The r fitting side ac from the current p.
+    let mut third: Vec<u32> = Vec::new();
+    for p in 0..m {
+        third.clear();
+        third.extend(
+            (0..m as u32).filter(|&r| fits((d[p * m + r as usize] - dac).abs(), anchor_tol(dac))),
+        );
+        // No r for this p, so no triple whatever q is.
+        if third.is_empty() {
+            continue;
+        }
+        for q in 0..m {
+            if p == q || !fits((d[p * m + q] - dab).abs(), anchor_tol(dab)) {
+                continue;
+            }
+            for &r in &third {
+                let r = r as usize;
+                if r != p && r != q && fits((d[q * m + r] - dbc).abs(), anchor_tol(dbc)) {
+                    list.push([p as u32, q as u32, r as u32]);
+                }
+            }
+        }
+    }
+    list
 }
 
 /// Every pair's distance `(points[b] - points[a]).norm()`, row-major `m × m`, zero on the diagonal.
 fn pairwise_distances(points: &[Point3<f64>]) -> Vec<f64> {
     let m = points.len();
-    let mut d = vec![0.0; m * m];
+    // Made row by row, each entry pushed once (not zeroed first and written over): a row's entries before the
+    // diagonal are the earlier rows' at its column, already there.
+    let mut d = Vec::with_capacity(m * m);
     for a in 0..m {
-        for b in a + 1..m {
+        for b in 0..a {
             // Negating a difference is exact and squares drop the sign: one root serves both orders.
-            let v = (points[b] - points[a]).norm();
-            d[a * m + b] = v;
-            d[b * m + a] = v;
+            d.push(d[b * m + a]);
         }
+        d.push(0.0);
+        d.extend(points[a + 1..].iter().map(|q| (q - points[a]).norm()));
     }
     d
 }
@@ -780,33 +953,97 @@ impl Spacing {
         let d = pairwise_distances(points);
         let segments = model.segments.len();
         let mut triples = vec![Vec::new(); segments];
-        // The r fitting side ac from the current p.
-        let mut third: Vec<u32> = Vec::new();
+        // The scan in `articulate` rules out a pair whose miss is over the tolerance; a NaN one it keeps,
+        // which the negated comparison says in one instruction (`miss <= tol || miss.is_nan()` took two).
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let fits = |miss: f64, tol: f64| !(miss > tol);
+        // Every pair (a < b) by its distance. A side's fitting pairs are then one run of them: the miss
+        // `(d - side).abs()` is computed from a difference that never decreases as d grows (rounding is monotone),
+        // so it shrinks up to the side and grows beyond it, and the distances whose miss is within the tolerance
+        // lie together. Each side's run is found by a bisection and a walk, and its pairs flag each other in one
+        // bitset row per point, instead of every side testing every pair of every row. A NaN distance (a point
+        // with a NaN coordinate) fits every side and sits in no order: then the scan of every row stays
+        // (`scan_triples`).
+        //
+        // Only the pairs that might fit some side are sorted: a distance more than a micrometre outside every
+        // side's side ± tolerance misses each by more than its tolerance (near those bounds, well under ten
+        // metres, a difference rounds by less than 10⁻¹² mm), so it is in no run, and leaving it out of the order
+        // keeps each run whole and the pairs before and after it as they were.
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in 0..segments {
+            if let Some((_, sides)) = anchor_sides(model, s) {
+                for side in sides {
+                    lo = lo.min(side - anchor_tol(side));
+                    hi = hi.max(side + anchor_tol(side));
+                }
+            }
+        }
+        let (lo, hi) = (lo - 1e-6, hi + 1e-6);
+        let mut by_distance: Vec<(f64, u32, u32)> = Vec::new();
+        let mut ordered = true;
+        for a in 0..m {
+            for b in a + 1..m {
+                let v = d[a * m + b];
+                ordered &= !v.is_nan();
+                if v >= lo && v <= hi {
+                    by_distance.push((v, a as u32, b as u32));
+                }
+            }
+        }
+        if ordered {
+            by_distance.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+        }
+        let words = m.div_ceil(64);
+        // Per point, the points whose distance to it fits side ab, and side ac (never the point itself: the scan
+        // wants p ≠ q and r ≠ p).
+        let (mut fit_ab, mut fit_ac): (Vec<u64>, Vec<u64>) = (Vec::new(), Vec::new());
+        let flag_run = |side: f64, rows: &mut Vec<u64>| {
+            let tol = anchor_tol(side);
+            rows.clear();
+            rows.resize(m * words, 0);
+            // Below the side the distances that miss by too much come first.
+            let start =
+                by_distance.partition_point(|e| e.0 < side && !fits((e.0 - side).abs(), tol));
+            for &(v, a, b) in &by_distance[start..] {
+                if !fits((v - side).abs(), tol) {
+                    break;
+                }
+                let (a, b) = (a as usize, b as usize);
+                rows[a * words + b / 64] |= 1 << (b % 64);
+                rows[b * words + a / 64] |= 1 << (a % 64);
+            }
+        };
+        // The set bits of a row, ascending: the order the scan meets the points in.
+        fn each_bit(row: &[u64]) -> impl Iterator<Item = usize> + '_ {
+            row.iter().enumerate().flat_map(|(w, &word)| {
+                let mut rest = word;
+                std::iter::from_fn(move || {
+                    (rest != 0).then(|| {
+                        let bit = rest.trailing_zeros() as usize;
+                        rest &= rest - 1;
+                        w * 64 + bit
+                    })
+                })
+            })
+        }
         for (s, list) in triples.iter_mut().enumerate() {
             let Some((_, [dab, dac, dbc])) = anchor_sides(model, s) else {
                 continue;
             };
-            // The scan in `articulate` rules out a pair whose miss is over the tolerance; a NaN one it keeps,
-            // which the negated comparison says in one instruction (`miss <= tol || miss.is_nan()` took two).
-            #[allow(clippy::neg_cmp_op_on_partial_ord)]
-            let fits = |miss: f64, tol: f64| !(miss > tol);
+            if !ordered {
+                *list = scan_triples(&d, m, [dab, dac, dbc]);
+                continue;
+            }
+            flag_run(dab, &mut fit_ab);
+            flag_run(dac, &mut fit_ac);
             for p in 0..m {
-                third.clear();
-                third.extend(
-                    (0..m as u32)
-                        .filter(|&r| fits((d[p * m + r as usize] - dac).abs(), anchor_tol(dac))),
-                );
-                // No r for this p, so no triple whatever q is.
-                if third.is_empty() {
+                let ac = &fit_ac[p * words..(p + 1) * words];
+                if ac.iter().all(|&w| w == 0) {
                     continue;
                 }
-                for q in 0..m {
-                    if p == q || !fits((d[p * m + q] - dab).abs(), anchor_tol(dab)) {
-                        continue;
-                    }
-                    for &r in &third {
-                        let r = r as usize;
-                        if r != p && r != q && fits((d[q * m + r] - dbc).abs(), anchor_tol(dbc)) {
+                for q in each_bit(&fit_ab[p * words..(p + 1) * words]) {
+                    for r in each_bit(ac) {
+                        if r != q && fits((d[q * m + r] - dbc).abs(), anchor_tol(dbc)) {
                             list.push([p as u32, q as u32, r as u32]);
                         }
                     }
@@ -822,6 +1059,7 @@ impl Spacing {
             d,
             triples,
             placed,
+            cloud: SortedCloud::new(points.iter().copied()),
         }
     }
 
@@ -905,7 +1143,20 @@ pub fn grow(
     spacing: &Spacing,
     assignment: &mut [Option<usize>],
 ) -> Vec<bool> {
+    grow_with(model, points, spacing, assignment, &mut Assigner::new())
+}
+
+/// [`grow`], with the buffers of a caller's assigner (the same answers as a fresh one's: it keeps nothing else
+/// from call to call).
+fn grow_with(
+    model: &BodyModel,
+    points: &[Point3<f64>],
+    spacing: &Spacing,
+    assignment: &mut [Option<usize>],
+    assigner: &mut Assigner,
+) -> Vec<bool> {
     let n = model.len();
+    let mut gates: Vec<f64> = Vec::new();
     let mut grown = vec![false; n];
     let mut used = vec![false; points.len()];
     let (mut rows, mut cols, mut cost) = (Vec::new(), Vec::new(), Vec::new());
@@ -928,12 +1179,13 @@ pub fn grow(
         cost.resize(rows.len() * cols.len(), f64::INFINITY);
         for (a, &i) in rows.iter().enumerate() {
             near.clear();
-            near.extend(assignment.iter().enumerate().filter_map(|(k, at)| {
-                let j = (*at)?;
-                let (lo, hi) = model.bounds[i * n + k];
-                (lo.is_finite() && model.reference_near[i * n + k])
-                    .then(|| (j, lo, hi, 0.5 * (lo + hi), (0.5 * (hi - lo)).max(1.0)))
-            }));
+            near.extend(
+                model.grow_pairs[i]
+                    .iter()
+                    .filter_map(|&(k, lo, hi, mid, half)| {
+                        Some((assignment[k]?, lo, hi, mid, half))
+                    }),
+            );
             if near.len() < 2 {
                 continue;
             }
@@ -957,8 +1209,9 @@ pub fn grow(
                 }
             }
         }
-        let got =
-            crate::assignment::assign_gated(rows.len(), cols.len(), &cost, &vec![1.0; rows.len()]);
+        gates.clear();
+        gates.resize(rows.len(), 1.0);
+        let got = assigner.assign(rows.len(), cols.len(), &cost, &gates);
         let mut added = 0;
         for (a, b) in got.iter().enumerate() {
             if let Some(b) = b {
@@ -985,7 +1238,7 @@ pub fn grow(
 }
 
 /// A few ICP steps of one segment alone, pairing each marker with its nearest point among `free` (whose
-/// [`Cloud`] is `cloud`). Steps as in [`trimmed_icp`].
+/// [`SortedCloud`] is `cloud`). Steps as in [`trimmed_icp`].
 fn segment_icp(
     model: &BodyModel,
     seg: &[usize],
@@ -993,6 +1246,7 @@ fn segment_icp(
     free: &[usize],
     cloud: &SortedCloud,
     t: Isometry3<f64>,
+    scratch: &mut IcpScratch,
 ) -> Isometry3<f64> {
     shrinking_icp(
         seg.iter().map(|&i| model.reference[i]),
@@ -1001,6 +1255,7 @@ fn segment_icp(
         t,
         &[60.0, 40.0, 25.0],
         1,
+        scratch,
     )
 }
 
@@ -1011,11 +1266,47 @@ fn trimmed_icp(
     points: &[Point3<f64>],
     cloud: &SortedCloud,
     t: Isometry3<f64>,
+    scratch: &mut IcpScratch,
 ) -> Isometry3<f64> {
     let cuts = [
         250.0, 180.0, 130.0, 100.0, 80.0, 60.0, 50.0, 40.0, 40.0, 40.0,
     ];
-    shrinking_icp(reference.iter().copied(), |j| points[j], cloud, t, &cuts, 3)
+    shrinking_icp(
+        reference.iter().copied(),
+        |j| points[j],
+        cloud,
+        t,
+        &cuts,
+        3,
+        scratch,
+    )
+}
+
+/// The buffers of [`shrinking_icp`], kept by a caller that runs it many times (every segment of an
+/// articulation, every candidate of a boot) rather than allocated and grown again in each run.
+struct IcpScratch {
+    src: Vec<Point3<f64>>,
+    dst: Vec<Point3<f64>>,
+    /// The nearest point (index, squared distance) of each reference point under the `t` they were found for,
+    /// where it is within that step's cut-off; the cut-offs only shrink, so it is the nearest within each later
+    /// one too, and a reference point with none has none within them.
+    nearest: Vec<Option<(usize, f64)>>,
+    /// Which reference points the step's pairs use, and which the last fit used (the fit that made `t`).
+    used: Vec<bool>,
+    used_before: Vec<bool>,
+}
+
+impl IcpScratch {
+    /// Room for `n` reference points in each buffer (the runs ask for no more than the template's markers).
+    fn with_capacity(n: usize) -> IcpScratch {
+        IcpScratch {
+            src: Vec::with_capacity(n),
+            dst: Vec::with_capacity(n),
+            nearest: Vec::with_capacity(n),
+            used: Vec::with_capacity(n),
+            used_before: Vec::with_capacity(n),
+        }
+    }
 }
 
 /// The steps of [`trimmed_icp`] and [`segment_icp`]: under each cut-off in turn, every reference point (placed
@@ -1034,16 +1325,18 @@ fn shrinking_icp(
     mut t: Isometry3<f64>,
     cuts: &[f64],
     least: usize,
+    scratch: &mut IcpScratch,
 ) -> Isometry3<f64> {
-    let mut src = Vec::new();
-    let mut dst = Vec::new();
-    // The nearest point (index, squared distance) of each reference point under `found_for`, where it is within
-    // that step's cut-off; the cut-offs only shrink, so it is the nearest within each later one too, and a
-    // reference point with none has none within them.
-    let mut nearest: Vec<Option<(usize, f64)>> = Vec::new();
+    let IcpScratch {
+        src,
+        dst,
+        nearest,
+        used,
+        used_before,
+    } = scratch;
+    // Whatever an earlier call left: only `found_for` says the nearest points are this call's.
+    used_before.clear();
     let mut found_for: Option<Isometry3<f64>> = None;
-    // Which reference points the last fit used (the fit that made `t`).
-    let (mut used, mut used_before): (Vec<bool>, Vec<bool>) = (Vec::new(), Vec::new());
     for &cut in cuts {
         let fresh = found_for != Some(t);
         if fresh {
@@ -1058,7 +1351,7 @@ fn shrinking_icp(
         src.clear();
         dst.clear();
         used.clear();
-        for (q, &near) in reference.clone().zip(&nearest) {
+        for (q, &near) in reference.clone().zip(nearest.iter()) {
             let within = near.filter(|&(_, d2)| d2 < cut * cut);
             used.push(within.is_some());
             if let Some((j, _)) = within {
@@ -1074,11 +1367,11 @@ fn shrinking_icp(
         if !fresh && used == used_before {
             continue;
         }
-        match kabsch(&src, &dst) {
+        match kabsch(src, dst) {
             Some(next) => t = next,
             None => break,
         }
-        std::mem::swap(&mut used, &mut used_before);
+        std::mem::swap(used, used_before);
     }
     t
 }
@@ -1118,74 +1411,8 @@ pub fn median_point(points: &[Point3<f64>]) -> Option<Point3<f64>> {
     Some(Point3::from(c))
 }
 
-/// A set of points coordinate by coordinate, for nearest-distance queries asked thousands of times over the same
-/// points (the articulation's segment fits). Over separate coordinate arrays with independent
-/// running minima the compiler keeps several distances in flight in vector registers (`Point3` by `Point3` with
-/// `f64::min`, whose NaN rule blocks that, was the largest single cost of a boot). Each squared distance is
-/// computed as `(p - q).norm_squared()` does, `(dx² + dy²) + dz²`, and a minimum does not depend on the order it
-/// is taken in, so the answers are those of a plain scan to the bit.
-struct Cloud {
-    x: Vec<f64>,
-    y: Vec<f64>,
-    z: Vec<f64>,
-}
-
-/// Lanes of [`Cloud`]'s running minima.
-const LANES: usize = 4;
 /// Lanes of [`CoarseCloud::nearest2`]'s single-precision running minima.
 const LANES32: usize = 8;
-
-impl Cloud {
-    fn new(points: impl IntoIterator<Item = Point3<f64>>) -> Cloud {
-        let mut c = Cloud {
-            x: Vec::new(),
-            y: Vec::new(),
-            z: Vec::new(),
-        };
-        c.refill(points);
-        c
-    }
-
-    /// Replaces the points, keeping the buffers.
-    fn refill(&mut self, points: impl IntoIterator<Item = Point3<f64>>) {
-        self.x.clear();
-        self.y.clear();
-        self.z.clear();
-        for p in points {
-            self.x.push(p.x);
-            self.y.push(p.y);
-            self.z.push(p.z);
-        }
-        // Padded to whole lanes with points too far away to ever be the nearest.
-        while !self.x.len().is_multiple_of(LANES) {
-            self.x.push(1e150);
-            self.y.push(1e150);
-            self.z.push(1e150);
-        }
-    }
-
-    /// Squared distance from `q` to the nearest point (∞ for none), without the index.
-    fn nearest_d2(&self, q: &Point3<f64>) -> f64 {
-        let mut best = [f64::INFINITY; LANES];
-        for ((xs, ys), zs) in self
-            .x
-            .chunks_exact(LANES)
-            .zip(self.y.chunks_exact(LANES))
-            .zip(self.z.chunks_exact(LANES))
-        {
-            for l in 0..LANES {
-                let (dx, dy, dz) = (xs[l] - q.x, ys[l] - q.y, zs[l] - q.z);
-                let d = dx * dx + dy * dy + dz * dz;
-                best[l] = if d < best[l] { d } else { best[l] };
-            }
-        }
-        // The lanes never hold a NaN (a NaN distance never replaces a minimum), so any order of comparison gives
-        // the same least value.
-        let a = if best[1] < best[0] { best[1] } else { best[0] };
-        let b = if best[3] < best[2] { best[3] } else { best[2] };
-        if b < a { b } else { a }
-    }
-}
 
 /// The axis (0, 1 or 2) the points spread most on, the last of equals, and their least and greatest coordinate on
 /// it; coordinates that are NaN are passed over. What [`SortedCloud`] and [`CoarseCloud`] cut their points along.
@@ -1221,6 +1448,13 @@ struct SortedCloud {
     y: Vec<f64>,
     z: Vec<f64>,
     index: Vec<usize>,
+    /// Where a run starts, roughly, in one step instead of a bisection: the keys' span cut into as many equal
+    /// buckets as there are keys, the bucket of `v` being `(v - base) * scale` rounded down (the last taking the
+    /// top), and `start[t]` the first position in bucket `t` or after it. A hint only: [`SortedCloud::run_start`]
+    /// is exact whatever it says.
+    base: f64,
+    scale: f64,
+    start: Vec<u32>,
 }
 
 impl SortedCloud {
@@ -1233,26 +1467,77 @@ impl SortedCloud {
         let (axis, _) = widest_axis(points.iter().map(|(_, p)| p));
         let mut order = points;
         order.sort_by(|a, b| a.1[axis].total_cmp(&b.1[axis]).then(a.0.cmp(&b.0)));
+        let key: Vec<f64> = order.iter().map(|(_, p)| p[axis]).collect();
+        let buckets = key.len().max(1);
+        let base = key.first().copied().unwrap_or(0.0);
+        let width = (key.last().copied().unwrap_or(0.0) - base) / buckets as f64;
+        // An empty or infinite span puts every key in the first bucket: still exact, only slower.
+        let scale = if width.is_finite() && width > 0.0 {
+            1.0 / width
+        } else {
+            0.0
+        };
+        // The bucket never decreases as the key grows (each step of it rounds monotonically), so the keys in
+        // bucket t or after it are a suffix of the sorted keys.
+        let mut start = vec![0u32; buckets + 1];
+        for &v in &key {
+            start[(((v - base) * scale) as usize).min(buckets - 1) + 1] += 1;
+        }
+        for t in 0..buckets {
+            start[t + 1] += start[t];
+        }
         SortedCloud {
             axis,
-            key: order.iter().map(|(_, p)| p[axis]).collect(),
+            key,
             x: order.iter().map(|(_, p)| p.x).collect(),
             y: order.iter().map(|(_, p)| p.y).collect(),
             z: order.iter().map(|(_, p)| p.z).collect(),
             index: order.iter().map(|(j, _)| *j).collect(),
+            base,
+            scale,
+            start,
         }
+    }
+
+    /// The first position whose key `a` has `a - qa > -cut` (the first within `cut` of `qa` along the axis, as
+    /// the distance computes the offset): the bisection `partition_point(|&a| a - qa <= -cut)`, whose test holds
+    /// for the keys before that position and none after (the keys ascend and rounding is monotone). From the
+    /// bucket hint it walks on while the test holds; a hint already past the position (only by rounding at a
+    /// bucket's edge) bisects what lies before it.
+    // Inlined into its two callers: a call per query (thousands per boot) cost more than the walk.
+    #[inline(always)]
+    fn run_start(&self, qa: f64, cut: f64) -> usize {
+        let before = |k: usize| self.key[k] - qa <= -cut;
+        // A saturating conversion, 0 for NaN; a signed one is the cheaper.
+        let t = (((qa - cut - self.base) * self.scale) as i64).clamp(0, self.start.len() as i64 - 2)
+            as usize;
+        let mut k = self.start[t] as usize;
+        if k > 0 && !before(k - 1) {
+            return self.key[..k].partition_point(|&a| a - qa <= -cut);
+        }
+        while k < self.key.len() && before(k) {
+            k += 1;
+        }
+        k
     }
 
     /// The nearest point to `q` (its input index, the first of equals, and its squared distance) when it is
     /// nearer than `cut`, else `None`: exactly what a full scan finds whenever that is nearer than `cut`. A point
     /// left out has an offset on the axis, computed as the distance computes it, of at least `cut`, so its
     /// squared distance (a sum of that offset's square and two more squares) is at least `cut`² too.
+    ///
+    /// The run's end is found by walking on from its start: the keys ascend, so `a - qa < cut` holds up to a
+    /// point and no further, and the first key failing it is where a bisection for the end would stop (a NaN
+    /// query fails it at once, an empty run as the bisection gives).
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn nearest_within(&self, q: &Point3<f64>, cut: f64) -> Option<(usize, f64)> {
         let qa = q[self.axis];
-        let from = self.key.partition_point(|&a| a - qa <= -cut);
-        let to = self.key.partition_point(|&a| a - qa < cut);
+        let from = self.run_start(qa, cut);
         let (mut best, mut at) = (f64::INFINITY, usize::MAX);
-        for k in from..to.max(from) {
+        for k in from..self.key.len() {
+            if !(self.key[k] - qa < cut) {
+                break;
+            }
             let (dx, dy, dz) = (self.x[k] - q.x, self.y[k] - q.y, self.z[k] - q.z);
             let d = dx * dx + dy * dy + dz * dz;
             if d < best || (d == best && self.index[k] < at) {
@@ -1261,11 +1546,38 @@ impl SortedCloud {
         }
         (best < cut * cut).then_some((at, best))
     }
+
+    /// The least squared distance from `q` to the points flagged in `keep` (by input index), ∞ for none, where
+    /// that is under `cut`²; else something at least `cut`². Capped at `cut`², it is the capped least over all
+    /// the flagged points: a point left out has an offset on the axis of at least `cut`, so a squared distance of
+    /// at least `cut`² (as in [`SortedCloud::nearest_within`]), and the least of the others is the same value
+    /// whatever the order they are met in (a NaN distance, never below the best, is passed over either way).
+    // The run's end is the test the bisection for it made, negated (a NaN query ends it at once, as there).
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    fn nearest_d2_capped(&self, q: &Point3<f64>, cut: f64, keep: &[bool]) -> f64 {
+        let qa = q[self.axis];
+        let from = self.run_start(qa, cut);
+        let mut best = f64::INFINITY;
+        // The keys ascend, so `a - qa < cut` holds up to a point and no further: the run ends at the first that
+        // fails it, where the bisection for its end would put it.
+        for k in from..self.key.len() {
+            if !(self.key[k] - qa < cut) {
+                break;
+            }
+            if !keep[self.index[k]] {
+                continue;
+            }
+            let (dx, dy, dz) = (self.x[k] - q.x, self.y[k] - q.y, self.z[k] - q.z);
+            let d = dx * dx + dy * dy + dz * dz;
+            best = if d < best { d } else { best };
+        }
+        best
+    }
 }
 
 /// A frame's points in single precision, for the boot's coarse search: it ranks rotations on distances capped
 /// at `cap` (120 mm), for which single precision (coordinates to a micrometre at 10 m) is plenty and fits twice as
-/// many lanes as [`Cloud`]; the ICP's nearest point stays in double precision.
+/// many lanes as double precision; the ICP's nearest point stays in double precision.
 ///
 /// The points are sorted into slabs along the axis they spread most on, each slab a little wider than the cap,
 /// so a query scans only its own slab and the two beside it: the few points within the cap of it are all there,
@@ -1280,13 +1592,18 @@ struct CoarseCloud {
     axis: usize,
     origin: f64,
     width: f64,
-    /// Where each slab's points start in the sorted coordinates; one more entry, the end of the last.
-    start: Vec<usize>,
-    /// For each slab index plus one that a query can take (see `nearest2_capped`), the box around the points of
-    /// the slabs it scans, as (least, greatest) single-precision coordinate per axis.
-    boxes: Vec<[(f32, f32); 3]>,
+    /// For each slab index plus one that a query can take, the run of sorted points it scans (from the start of
+    /// the first of [`scanned_slabs`] to the end of the last), worked out once here rather than per query.
+    /// With each run, the box around its points, as (least, greatest) single-precision coordinate per axis (see
+    /// `nearest2_capped`); the two read in one look-up.
+    runs: Vec<(usize, usize, SlabBox)>,
+    /// The number of slabs plus one, as a float: the bound a query's slab position must stay under.
+    past_last: f64,
     cap2: f32,
 }
+
+/// The (least, greatest) single-precision coordinate on each axis of the points a [`CoarseCloud`] query scans.
+type SlabBox = [(f32, f32); 3];
 
 /// The first and last of `slabs` slabs a [`CoarseCloud`] query scans, for its slab's index plus one `s` (0 for a
 /// query just before the first slab): its own slab and the two beside it, as far as they exist. The query and the
@@ -1330,17 +1647,18 @@ impl CoarseCloud {
         };
         let (x, y, z): (Vec<f32>, Vec<f32>, Vec<f32>) = (coord(0), coord(1), coord(2));
         // `f32::min` and `max` pass over a NaN coordinate, as the scan does (a NaN distance is never the least).
-        let boxes = (0..slabs + 2)
+        let runs = (0..slabs + 2)
             .map(|s| {
                 let (first, last) = scanned_slabs(s, slabs);
                 let run = start[first]..start[last + 1];
-                [&x, &y, &z].map(|c| {
+                let bounds = [&x, &y, &z].map(|c| {
                     c[run.clone()]
                         .iter()
                         .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
                             (lo.min(v), hi.max(v))
                         })
-                })
+                });
+                (run.start, run.end, bounds)
             })
             .collect();
         CoarseCloud {
@@ -1350,8 +1668,8 @@ impl CoarseCloud {
             axis,
             origin,
             width,
-            start,
-            boxes,
+            runs,
+            past_last: (slabs + 1) as f64,
             cap2: (cap * cap) as f32,
         }
     }
@@ -1361,16 +1679,14 @@ impl CoarseCloud {
     fn nearest2_capped(&self, q: &Point3<f64>) -> f64 {
         let v = (q[self.axis] - self.origin) / self.width;
         // Slabs s - 1, s and s + 1 (as far as they exist) hold every point within the cap along the axis.
-        let slabs = self.start.len() - 1;
         let cap2 = f64::from(self.cap2);
-        if !(v > -1.0 && v < (slabs + 1) as f64) {
+        if !(v > -1.0 && v < self.past_last) {
             return cap2;
         }
         // The slab's index plus one, so that slab -1 is 0; under 4098, so through `u32`, whose conversion is
         // the cheaper.
         let s = (v + 1.0) as u32 as usize;
-        let (first, last) = scanned_slabs(s, slabs);
-        let (from, to) = (self.start[first], self.start[last + 1]);
+        let (from, to, [bx, by, bz]) = self.runs[s];
         if from >= to {
             return cap2;
         }
@@ -1386,7 +1702,6 @@ impl CoarseCloud {
             let g = if below > above { below } else { above };
             if g > 0.0 { g } else { 0.0 }
         };
-        let [bx, by, bz] = self.boxes[s];
         let (gx, gy, gz) = (gap(qx, bx), gap(qy, by), gap(qz, bz));
         if gx * gx + gy * gy + gz * gz >= self.cap2 {
             return cap2;
@@ -1486,7 +1801,6 @@ mod tests {
             let cap = 120.0f64;
             let cap2 = cap * cap;
             let coarse = CoarseCloud::new(&points, cap);
-            let cloud = Cloud::new(points.iter().copied());
             let sorted = SortedCloud::new(points.iter().copied());
             let mut within = 0;
             for k in 0..200 {
@@ -1504,10 +1818,21 @@ mod tests {
                         (at, least) = (j, d);
                     }
                 }
-                assert_eq!(cloud.nearest_d2(&q), least);
-                for cut in [25.0, 60.0, 250.0, 1e4] {
+                // Every point, and every third one left out.
+                let keep: Vec<bool> = (0..m).map(|j| j % 3 != 1).collect();
+                let kept_least = d2
+                    .iter()
+                    .zip(&keep)
+                    .filter(|e| *e.1)
+                    .fold(f64::INFINITY, |a, e| if *e.0 < a { *e.0 } else { a });
+                for cut in [25.0, 30.0, 60.0, 250.0, 1e4] {
                     let within = (least < cut * cut).then_some((at, least));
                     assert_eq!(sorted.nearest_within(&q, cut), within, "cut {cut}");
+                    let all = vec![true; m];
+                    let capped =
+                        |keep: &[bool]| sorted.nearest_d2_capped(&q, cut, keep).min(cut * cut);
+                    assert_eq!(capped(&all), least.min(cut * cut), "cut {cut}");
+                    assert_eq!(capped(&keep), kept_least.min(cut * cut), "cut {cut}");
                 }
                 let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
                 let scan = points
@@ -1526,6 +1851,35 @@ mod tests {
                 "case {case}: only {within} queries within the cap"
             );
         }
+    }
+
+    #[test]
+    fn the_spacing_lists_the_triples_the_scan_finds() {
+        let template = crate::template::Template::paper14();
+        let model = BodyModel::new(&template);
+        assert!((0..model.segments.len()).any(|s| anchor_sides(&model, s).is_some()));
+        let mut next = crate::registration::test_sequence(0x9e37_79b9_7f4a_7c15);
+        let mut found = 0;
+        for case in 0..30 {
+            let m = 3 + case * 3;
+            // Clustered points (sides of a few centimetres to half a metre occur often), one with a NaN now
+            // and then, which fits every side.
+            let mut points: Vec<Point3<f64>> = (0..m)
+                .map(|_| Point3::new(400.0 * next(), 300.0 * next(), 900.0 * next()))
+                .collect();
+            if case % 5 == 4 {
+                points[m / 2].y = f64::NAN;
+            }
+            let sp = Spacing::new(&model, &points);
+            let d = pairwise_distances(&points);
+            for s in 0..model.segments.len() {
+                let want = anchor_sides(&model, s)
+                    .map_or_else(Vec::new, |(_, sides)| scan_triples(&d, m, sides));
+                assert_eq!(sp.triples[s], want, "case {case}, segment {s}");
+                found += want.len();
+            }
+        }
+        assert!(found > 1000, "{found} triples");
     }
 
     #[test]
