@@ -1531,16 +1531,20 @@ mod tests {
         o
     }
 
-    #[test]
-    fn best_first_keeps_what_a_full_sort_keeps() {
-        // Lists in name order with ties, both zeros, infinities and NaNs, against a stable sort and a cut.
-        let mut seed: u64 = 7;
-        let mut next = move || {
+    /// A small linear congruential generator for the tests' shuffled inputs (the same numbers every run).
+    fn lcg(mut seed: u64) -> impl FnMut() -> usize {
+        move || {
             seed = seed
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             (seed >> 33) as usize
-        };
+        }
+    }
+
+    #[test]
+    fn best_first_keeps_what_a_full_sort_keeps() {
+        // Lists in name order with ties, both zeros, infinities and NaNs, against a stable sort and a cut.
+        let mut next = lcg(7);
         let values = [
             -3.0,
             -0.0,
@@ -1573,13 +1577,7 @@ mod tests {
     #[test]
     fn median_near_decides_as_the_selected_median() {
         // Samples with repeats, both zeros, infinities and a NaN, around a mean, against the median selected.
-        let mut seed: u64 = 11;
-        let mut next = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 33) as usize
-        };
+        let mut next = lcg(11);
         let values = [
             0.0,
             -0.0,
