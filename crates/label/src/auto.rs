@@ -283,16 +283,31 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
             // them there cost the static-calibrated walk 7 points under clean + so3 (seeds 4-5).
             if refined.is_none() { &first_boots } else { &[] },
         );
-        crate::tracking::refine_fragments(model, &obs, &mut frag_names);
-        crate::tracking::name_leftovers(model, &obs, &mut frag_names, &options.leftovers);
+        // The passes below rename fragments but never change them: one list of each fragment's observations
+        // serves them all.
+        let frag_obs = obs.by_fragment(frag_names.len());
+        crate::tracking::refine_fragments_in(model, &obs, &frag_obs, &mut frag_names);
+        crate::tracking::name_leftovers_in(
+            model,
+            &obs,
+            &frag_obs,
+            &mut frag_names,
+            &options.leftovers,
+        );
         // Knots the passes above leave (a wrong name blocking the right fragment), then names for what they free.
         if let Some(co) = &options.consistency
-            && crate::consistency::improve(model, &obs, &mut frag_names, co) > 0
+            && crate::consistency::improve_in(model, &obs, &frag_obs, &mut frag_names, co) > 0
         {
-            crate::tracking::name_leftovers(model, &obs, &mut frag_names, &options.leftovers);
+            crate::tracking::name_leftovers_in(
+                model,
+                &obs,
+                &frag_obs,
+                &mut frag_names,
+                &options.leftovers,
+            );
         }
         if let Some(sc) = &options.swap_chains {
-            crate::swap_chains::swap_chains(model, &obs, &mut frag_names, sc);
+            crate::swap_chains::swap_chains_in(model, &obs, &frag_obs, &mut frag_names, sc);
         }
         if let Some(so) = &options.sporadic {
             // The names the input itself gave the fragments stay (linked points have no input fragments).

@@ -582,13 +582,24 @@ pub fn improve(
     names: &mut [Option<u32>],
     opts: &ConsistencyOptions,
 ) -> usize {
+    improve_in(model, obs, &obs.by_fragment(names.len()), names, opts)
+}
+
+/// [`improve`], given the observations of each fragment (`obs.by_fragment(names.len())`): the passes after the
+/// vote take the same lists, which `auto` makes once for all of them.
+pub(crate) fn improve_in(
+    model: &BodyModel,
+    obs: &Observations,
+    frag_obs: &[Vec<(usize, usize)>],
+    names: &mut [Option<u32>],
+    opts: &ConsistencyOptions,
+) -> usize {
     let n = model.len();
     let nf = names.len();
     let frames = obs.frames;
     if n < 2 || nf == 0 {
         return 0;
     }
-    let frag_obs = obs.by_fragment(nf);
     // Sample frames of each fragment, and the weight of each sample (the frames it stands for).
     let samples: Vec<Vec<(usize, usize)>> = frag_obs
         .iter()

@@ -94,7 +94,6 @@ mod tests {
             start,
             points: vec![Point3::origin(); fragment.len()],
             fragment,
-            ..Default::default()
         }
     }
 

@@ -114,6 +114,18 @@ pub fn swap_chains(
     names: &mut [Option<u32>],
     opts: &SwapChainOptions,
 ) -> usize {
+    swap_chains_in(model, obs, &obs.by_fragment(names.len()), names, opts)
+}
+
+/// [`swap_chains`], given the observations of each fragment (`obs.by_fragment(names.len())`): the passes after the
+/// vote take the same lists, which `auto` makes once for all of them.
+pub(crate) fn swap_chains_in(
+    model: &BodyModel,
+    obs: &Observations,
+    frag_obs: &[Vec<(usize, usize)>],
+    names: &mut [Option<u32>],
+    opts: &SwapChainOptions,
+) -> usize {
     let n = model.len();
     let nf = names.len();
     // A standing template's bounds are one pose plus a tolerance, and its rigid groups take in markers of two
@@ -123,7 +135,6 @@ pub fn swap_chains(
         return 0;
     }
     let frames = obs.frames;
-    let frag_obs = obs.by_fragment(nf);
     let span: Vec<(usize, usize)> = frag_obs
         .iter()
         .map(|l| match (l.first(), l.last()) {

@@ -17,7 +17,6 @@
 //! end and two overlapping fragments never share one.
 
 use std::ops::Range;
-use std::sync::{Arc, Mutex};
 
 use nalgebra::Point3;
 
@@ -36,46 +35,6 @@ pub struct Observations {
     pub points: Vec<Point3<f64>>,
     /// Fragment id of each observation, [`NO_FRAGMENT`] when unknown.
     pub fragment: Vec<u32>,
-    /// The last [`Observations::by_fragment`] made (see there); never part of what the observations are.
-    pub by_fragment_cache: FragmentCache,
-}
-
-/// Per-fragment lists, kept with the figures they were made from.
-type FragmentLists = Arc<Vec<Vec<(usize, usize)>>>;
-
-/// [`Observations::by_fragment`]'s last answer with what it was made from: the fragment count asked for, the
-/// frame count, the frame starts and each observation's fragment (an exact copy of each, so that an answer is
-/// given again only for the very same figures, whatever was changed in between through the public fields).
-#[derive(Default)]
-pub struct FragmentCache(Mutex<Option<CachedLists>>);
-
-/// One kept answer: `nf`, `frames`, `start` and `fragment` as they were, and the lists made from them.
-struct CachedLists {
-    nf: usize,
-    frames: usize,
-    start: Vec<usize>,
-    fragment: Vec<u32>,
-    lists: FragmentLists,
-}
-
-impl Clone for FragmentCache {
-    /// A clone starts without a cached answer (it would be made again, the same).
-    fn clone(&self) -> Self {
-        FragmentCache::default()
-    }
-}
-
-impl std::fmt::Debug for FragmentCache {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("FragmentCache")
-    }
-}
-
-impl PartialEq for FragmentCache {
-    /// A cache says nothing about the observations: any two are alike.
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
 }
 
 impl Observations {
@@ -84,38 +43,7 @@ impl Observations {
     }
 
     /// The (frame, observation index) pairs of each of the first `nf` fragments, in frame order.
-    ///
-    /// The passes after tracking each ask for these lists of the same observations (five times a trial, each
-    /// pass as costly as a pass over every point and an allocation per fragment): the last answer is kept, with
-    /// exact copies of what it depends on (`nf`, `frames`, `start`, `fragment`), and handed out again, shared,
-    /// while those are unchanged; comparing the copies costs a small part of making the lists.
-    pub fn by_fragment(&self, nf: usize) -> FragmentLists {
-        let mut cache = self
-            .by_fragment_cache
-            .0
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
-        if let Some(c) = cache.as_ref()
-            && c.nf == nf
-            && c.frames == self.frames
-            && c.start == self.start
-            && c.fragment == self.fragment
-        {
-            return Arc::clone(&c.lists);
-        }
-        let lists = Arc::new(self.make_by_fragment(nf));
-        *cache = Some(CachedLists {
-            nf,
-            frames: self.frames,
-            start: self.start.clone(),
-            fragment: self.fragment.clone(),
-            lists: Arc::clone(&lists),
-        });
-        lists
-    }
-
-    /// [`Observations::by_fragment`], made afresh.
-    fn make_by_fragment(&self, nf: usize) -> Vec<Vec<(usize, usize)>> {
+    pub fn by_fragment(&self, nf: usize) -> Vec<Vec<(usize, usize)>> {
         // Each list made at its final size: grown one push at a time, their reallocations were most of the cost.
         let mut len = vec![0usize; nf];
         for &g in &self.fragment {
@@ -1057,10 +985,20 @@ const SWAP_PARTNERS: usize = 10;
 /// neighbours (under 450 mm) named in those frames, of |distance − template mean| / tolerance. This uses what a
 /// single frame cannot: a whole fragment's worth of evidence. Returns how many fragments changed.
 pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Option<u32>]) -> usize {
+    refine_fragments_in(model, obs, &obs.by_fragment(names.len()), names)
+}
+
+/// [`refine_fragments`], given the observations of each fragment (`obs.by_fragment(names.len())`): the passes after the
+/// vote take the same lists, which `auto` makes once for all of them.
+pub(crate) fn refine_fragments_in(
+    model: &BodyModel,
+    obs: &Observations,
+    frag_obs: &[Vec<(usize, usize)>],
+    names: &mut [Option<u32>],
+) -> usize {
     let n = model.len();
     let nf = names.len();
     let frames = obs.frames;
-    let frag_obs = obs.by_fragment(nf);
     // Neighbours with their expected distance and tolerance.
     let near = model.neighbour_pairs();
     let point_of = |g: usize, f: usize| observed_in(&frag_obs[g], f).map(|k| obs.points[k]);
@@ -1411,13 +1349,24 @@ pub fn name_leftovers(
     names: &mut [Option<u32>],
     opts: &LeftoverOptions,
 ) -> usize {
+    name_leftovers_in(model, obs, &obs.by_fragment(names.len()), names, opts)
+}
+
+/// [`name_leftovers`], given the observations of each fragment (`obs.by_fragment(names.len())`): the passes after the
+/// vote take the same lists, which `auto` makes once for all of them.
+pub(crate) fn name_leftovers_in(
+    model: &BodyModel,
+    obs: &Observations,
+    frag_obs: &[Vec<(usize, usize)>],
+    names: &mut [Option<u32>],
+    opts: &LeftoverOptions,
+) -> usize {
     let n = model.len();
     let nf = names.len();
     let frames = obs.frames;
     if n == 0 || nf == 0 {
         return 0;
     }
-    let frag_obs = obs.by_fragment(nf);
     // The observation holding each marker in each frame.
     let mut holder = vec![usize::MAX; frames * n];
     for (g, list) in frag_obs.iter().enumerate() {
@@ -2016,23 +1965,23 @@ mod tests {
     }
 
     #[test]
-    fn the_fragment_lists_are_given_again_only_for_the_same_observations() {
+    fn each_fragments_list_holds_its_observations_in_frame_order() {
         let mut o = obs_of(&[
             &[(0.0, 0), (1.0, 1)],
             &[(2.0, 1)],
             &[(3.0, 0), (4.0, NO_FRAGMENT)],
         ]);
-        let first = o.by_fragment(2);
-        assert_eq!(*first, vec![vec![(0, 0), (2, 3)], vec![(0, 1), (1, 2)]]);
-        assert!(Arc::ptr_eq(&first, &o.by_fragment(2)));
-        // Another count, or a fragment changed through the public fields: made afresh.
-        assert_eq!(*o.by_fragment(1), vec![vec![(0, 0), (2, 3)]]);
+        assert_eq!(
+            o.by_fragment(2),
+            vec![vec![(0, 0), (2, 3)], vec![(0, 1), (1, 2)]]
+        );
+        // Only the first `nf` fragments; an observation of no fragment is in no list.
+        assert_eq!(o.by_fragment(1), vec![vec![(0, 0), (2, 3)]]);
         o.fragment[2] = 0;
         assert_eq!(
-            *o.by_fragment(2),
+            o.by_fragment(2),
             vec![vec![(0, 0), (1, 2), (2, 3)], vec![(0, 1)]]
         );
-        assert_eq!(*o.clone().by_fragment(2), *o.by_fragment(2));
     }
 
     #[test]
