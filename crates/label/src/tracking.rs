@@ -274,6 +274,15 @@ pub fn track(model: &BodyModel, obs: &Observations, opts: &TrackOptions) -> Trac
     }
 }
 
+/// A row's distance limit for its gate `g`, and the limit squared with a margin of a part in 10⁹ for rounding, as
+/// [`State::allow`] takes them: a point of the fragment already holding the name costs its distance times `bonus`,
+/// so none farther than `g / bonus` can come under the gate. One function for both scans, which must allow the same
+/// pairs.
+fn gate_limits(g: f64, bonus: f64) -> (f64, f64) {
+    let lim = g / bonus;
+    (lim, lim * lim * (1.0 + 1e-9))
+}
+
 impl State<'_> {
     fn frame_points(&self, f: usize) -> &[Point3<f64>] {
         &self.obs.points[self.obs.frame(f)]
@@ -688,8 +697,7 @@ impl State<'_> {
             .zip(&self.gate)
             .enumerate()
         {
-            let lim = g / bonus;
-            let lim2 = lim * lim * (1.0 + 1e-9);
+            let (lim, lim2) = gate_limits(g, bonus);
             // All of the row's squared distances first, without a branch (deciding pair by pair which to keep was
             // a mispredicted branch on every column): `(dx² + dy²) + dz²` in that order is exactly what
             // nalgebra's `(q - p).norm_squared()` computes for a 3-vector (it adds that to 0.0, which changes no
@@ -726,8 +734,7 @@ impl State<'_> {
             .zip(&self.gate)
             .enumerate()
         {
-            let lim = g / bonus;
-            let lim2 = lim * lim * (1.0 + 1e-9);
+            let (lim, lim2) = gate_limits(g, bonus);
             // Only the columns whose coordinate along the axis is within `lim` of the prediction's can pass: the
             // squared distance is at least that coordinate's difference squared, rounding included. The reach is
             // a little more than `lim`, so that a column out of reach is over `lim2` by far more than rounding;
