@@ -4,7 +4,7 @@
 //! `cargo run --release -p swarmlabel-eval --example diagnose -- FILE [clean|soma] [none|yaw|so3] [SEED] [points]`
 //! (`DIAG_TEMPLATE=subject.toml` to label against a template instead of one calibrated from the trial;
 //! `DIAG_GAPS=1` for how far each lost run is from a kept run of its marker;
-//! `DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check` to switch those passes off)
+//! `DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check,refit` to switch those passes off)
 
 use label::auto::{AutoOptions, InputKind, assign_with_model};
 use label::boot::BodyModel;
@@ -60,7 +60,7 @@ fn main() {
         },
         ..AutoOptions::default()
     };
-    // DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check switches those passes off, to see what
+    // DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check,refit switches those passes off, to see what
     // they change.
     let off = std::env::var("DIAG_OFF").unwrap_or_default();
     let options = AutoOptions {
@@ -68,6 +68,7 @@ fn main() {
         sporadic: options.sporadic.filter(|_| !off.contains("sporadic")),
         consistency: options.consistency.filter(|_| !off.contains("consistency")),
         loose_pairs: options.loose_pairs.filter(|_| !off.contains("loose_pairs")),
+        refit: options.refit.filter(|_| !off.contains("refit")),
         cross_boots: if off.contains("cross_check") {
             0
         } else {
@@ -78,7 +79,7 @@ fn main() {
     let l = assign_with_model(&c.input, &model, &options);
     let s = score(&c, &l.names, names.len());
     println!(
-        "accuracy {:.4} f1 {:.4} obs {} wrong {} unnamed {} ghosts {} named {} boot {:?} reboots {:?}",
+        "accuracy {:.4} f1 {:.4} obs {} wrong {} unnamed {} ghosts {} named {} boot {:?} reboots {:?} refit {:?}",
         s.accuracy,
         s.f1,
         s.observations,
@@ -87,7 +88,8 @@ fn main() {
         s.ghosts,
         s.ghosts_named,
         l.tracked.boot_frame,
-        l.tracked.reboots
+        l.tracked.reboots,
+        l.refit
     );
     let (frames, cols) = (c.input.frames(), c.input.markers());
     let name = |x: Option<u32>| x.map_or("-".to_owned(), |i| names[i as usize].clone());

@@ -123,6 +123,35 @@ fn static_calibrated_walk_and_turn() {
     }
 }
 
+/// HC002D's static template groups markers by proximity, and one group holds the left thigh and shank markers
+/// around the knee. Labelling the whole walk turned in SO(3) (clean, seed 2), the first labelling boots with that
+/// group rigid, names none of LTHI, LKNE and LTIB3 and swaps LHFB with LTUB for the whole trial: measured 0.9253.
+/// Refitted from that labelling's motion, the template splits thigh from shank, and the second labelling names
+/// every point right: measured 1.0.
+#[test]
+fn a_standing_template_refitted_from_the_walk_names_the_knee() {
+    let statik = load(
+        "biomechzoo-mcgill--HC002D__Static__HC002D02.c3d",
+        usize::MAX,
+    );
+    let template = calibrate(&statik, &CalibrateOptions::default()).unwrap();
+    let walk = load(
+        "biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d",
+        usize::MAX,
+    );
+    let e = run_with(
+        &walk,
+        &template,
+        CorruptOptions {
+            protocol: Protocol::Clean,
+            rotate: Rotate::So3,
+            seed: 2,
+            ..Default::default()
+        },
+    );
+    assert_accuracy(&e, 0.999, "walk");
+}
+
 /// A template from a static trial has markers taken off before the motion trials (HC002D's static has 15 the turn
 /// lacks: medial malleoli, knee-axis wands, virtual points). Ghosts near where they would be used to get their
 /// names for a few frames, each a name with no right answer in the turn, so a class with an F1 of 0: the turn's F1

@@ -87,6 +87,9 @@ pub struct AutoOptions {
     /// Dropping the template's rigid pairs that the voted names show to be loose in this trial, for the passes
     /// after the vote ([`crate::loose_pairs`]); `None` keeps them all.
     pub loose_pairs: Option<crate::loose_pairs::LoosePairOptions>,
+    /// A standing template's segments and pair statistics refitted from the trial it has labelled, which is
+    /// then labelled again with them ([`crate::refit`]); `None` labels once.
+    pub refit: Option<crate::refit::RefitOptions>,
 }
 
 impl Default for AutoOptions {
@@ -107,6 +110,7 @@ impl Default for AutoOptions {
             sporadic: Some(crate::sporadic::SporadicOptions::default()),
             swap_chains: Some(crate::swap_chains::SwapChainOptions::default()),
             loose_pairs: Some(crate::loose_pairs::LoosePairOptions::default()),
+            refit: Some(crate::refit::RefitOptions::default()),
         }
     }
 }
@@ -128,6 +132,19 @@ pub struct Labelling {
     pub relabelled: Vec<Relabel>,
     /// Labelling time, seconds.
     pub seconds: f64,
+    /// With a standing template: the second labelling, with the template refitted from the first
+    /// ([`crate::refit`]), and which of the two was kept; `None` when the trial was labelled once.
+    pub refit: Option<RefitOutcome>,
+}
+
+/// How a standing template's second labelling went ([`assign_with_model`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RefitOutcome {
+    /// Whether the second labelling was kept (the other fields of [`Labelling`] are then its own).
+    pub kept: bool,
+    /// [`crate::refit::agreement`] of the first labelling and of the second.
+    pub agreement_before: f64,
+    pub agreement_after: f64,
 }
 
 impl Labelling {
@@ -148,7 +165,67 @@ pub fn assign(trial: &Trial, template: &Template, options: &AutoOptions) -> Labe
 }
 
 /// As [`assign`], with a model built once for many trials.
+///
+/// A standing template (one whose statistics show no motion) labels the trial twice: once as it is, then once
+/// refitted from that labelling ([`crate::refit`]), and the second labelling is kept when its markers agree
+/// better with the standing template's shape on the segments its own motion shows rigid
+/// ([`crate::refit::agreement`]). On HC002D's walk and turn, labelled with the template of their static trial
+/// (`eval`, seeds 1–5, both protocols, each rotation), no cell of the table went down and clean + so3 went from
+/// 98.40 to 99.13 %; always keeping the second labelling lost 2 points on the turn under soma + yaw (seed 1),
+/// where the first labelling's wrist bar swap, learnt by the refit, came back longer.
 pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> Labelling {
+    let started = Instant::now();
+    let first = assign_once(trial, model, options);
+    // A template from motion already knows which markers move together, and with no boot there is nothing to
+    // learn from.
+    let Some(ro) = options.refit.as_ref().filter(|_| !model.dynamic) else {
+        return first;
+    };
+    if first.tracked.boot_frame.is_none() {
+        return first;
+    }
+    let named = build_output(trial, model, &first);
+    let Some(template) = crate::refit::refit(&model.template, &named, ro) else {
+        return first;
+    };
+    let mut refitted = BodyModel::new(&template);
+    // The refitted statistics come from motion (`refit` gives none otherwise). The markers the first labelling
+    // never named keep their standing statistics, which can pull the median range under `dynamic`'s threshold.
+    refitted.dynamic = true;
+    let second = assign_once(trial, &refitted, options);
+    let renamed = build_output(trial, &refitted, &second);
+    // Each labelling judged on the segments its own names show rigid.
+    let again = crate::refit::refit(&model.template, &renamed, ro);
+    let before = crate::refit::agreement(&model.template, &template, &named);
+    let after = crate::refit::agreement(
+        &model.template,
+        again.as_ref().unwrap_or(&template),
+        &renamed,
+    );
+    // Both labellings and the refit in between.
+    let seconds = started.elapsed().as_secs_f64();
+    let refit = Some(RefitOutcome {
+        kept: after > before,
+        agreement_before: before,
+        agreement_after: after,
+    });
+    if after > before {
+        Labelling {
+            seconds,
+            refit,
+            ..second
+        }
+    } else {
+        Labelling {
+            seconds,
+            refit,
+            ..first
+        }
+    }
+}
+
+/// One labelling of the trial with `model`.
+fn assign_once(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> Labelling {
     let started = Instant::now();
     let (frames, nt) = (trial.frames(), trial.markers());
     let kind = match options.input {
@@ -391,6 +468,7 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
         swaps,
         relabelled,
         seconds,
+        refit: None,
     }
 }
 

@@ -81,6 +81,8 @@ pub struct BodyModel {
     /// least 1 mm): the same for every row of every round of every boot, so worked out once here (they were a
     /// root per missing and placed marker, then a scan of all markers per row).
     grow_pairs: Vec<Vec<GrowPair>>,
+    /// The template the model was made from ([`crate::refit`] starts from it).
+    pub template: Template,
 }
 
 /// One of [`BodyModel`]'s `grow_pairs`: the other marker, the pair's bounds (lo, hi), their middle and half-width.
@@ -232,6 +234,7 @@ impl BodyModel {
             coarse,
             dynamic,
             grow_pairs,
+            template: template.clone(),
         }
     }
 

@@ -10,7 +10,8 @@
 //! The robust labeller:
 //! - [`boot`]: labelling a frame with nothing known; [`assignment`]: optimal matching with a "no label" option;
 //!   [`tracking`]: frame-to-frame tracking, fragment votes and swap splits; [`consistency`]: whole-trial
-//!   local search on the fragment names; [`loose_pairs`]: rigid pairs refined from the trial itself;
+//!   local search on the fragment names; [`loose_pairs`]: rigid pairs refined from the trial itself; [`refit`]: a standing template's segments
+//!   refitted from the trial it labelled;
 //!   [`swap_chains`]: two names swapped back along chains of fragments; [`sporadic`]: names withdrawn that
 //!   the trial shows only in a few short fragments; [`report`]: the quality report;
 //!   [`auto`]: the whole robust pipeline.
@@ -26,6 +27,7 @@ pub mod experiment;
 pub mod linking;
 pub mod loose_pairs;
 pub mod paper;
+pub mod refit;
 pub mod registration;
 pub mod report;
 pub mod sporadic;

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 use trial::Trial;
 
-use crate::auto::{InputKind, Labelling};
+use crate::auto::{InputKind, Labelling, RefitOutcome};
 use crate::boot::BodyModel;
 
 /// A stretch of frames where two markers are believed to have traded places.
@@ -70,6 +70,10 @@ pub struct Report {
     pub boots_accepted: usize,
     /// Frames where tracking re-booted (0-based).
     pub reboots: Vec<usize>,
+    /// With a standing template: whether the labelling with the template refitted from the trial was kept
+    /// ([`crate::refit`]); absent when the trial was labelled once.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refit: Option<RefitOutcome>,
     pub suspected_swaps: Vec<Swap>,
     pub relabelled: Vec<Relabel>,
     pub segment_violations: Vec<SegmentViolation>,
@@ -184,6 +188,7 @@ pub fn build(model: &BodyModel, out: &Trial, labelling: &Labelling) -> Report {
         boot_attempts: labelling.tracked.boot_attempts,
         boots_accepted: labelling.tracked.boots_accepted,
         reboots: labelling.tracked.reboots.clone(),
+        refit: labelling.refit,
         suspected_swaps: labelling.swaps.clone(),
         relabelled: labelling.relabelled.clone(),
         segment_violations,
@@ -239,6 +244,17 @@ impl Report {
                     }
                 );
             }
+        }
+        if let Some(r) = &self.refit {
+            let _ = writeln!(
+                s,
+                "standing template: {}",
+                if r.kept {
+                    "refitted from this trial's motion and labelled again (the second labelling fits its shape better)"
+                } else {
+                    "refitted from this trial's motion and labelled again, but the first labelling fits its shape better and is kept"
+                }
+            );
         }
         let _ = writeln!(s, "{} points left unlabelled", self.unlabelled_points);
         let weak: Vec<String> = self

@@ -1,0 +1,207 @@
+//! A standing template refitted from the trial it has just labelled.
+//!
+//! A template calibrated on a static trial knows one pose. Every distance in it looked constant, so its
+//! segments are groups of nearby markers (see [`crate::calibration`]), and a group around the knee holds thigh
+//! and shank markers alike. When the subject then walks, the boot and the checks treat that group as rigid
+//! where it bends, and on a hard start (a trial turned upside down) the boot may leave the whole group unnamed
+//! or swap two of its markers. Once such a template has labelled the trial, the trial itself shows which named
+//! markers move together: [`refit`] calibrates on the labelled trial as on any trial with motion, keeps the
+//! standing template's markers, names and reference pose, and takes the segments and the pair statistics the
+//! motion shows. The labeller then labels the trial a second time with it ([`crate::auto`]).
+//!
+//! A wrong name in the first labelling shows as a pair distance that jumps; the calibration's bounds leave out
+//! the extreme 1 % of each pair's distances and its rigidity test is on the standard deviation, so a few wrong
+//! frames neither set a bound nor split a segment.
+
+use std::collections::HashMap;
+
+use trial::Trial;
+
+use crate::calibration::{CalibrateOptions, SegmentSource, calibrate_with_report};
+use crate::template::{PairDistance, Segment, Template};
+
+/// Options of [`refit`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RefitOptions {
+    /// How the labelled trial is calibrated.
+    pub calibrate: CalibrateOptions,
+}
+
+/// `standing` with the segments and pair statistics of `labelled` (a trial named with the standing template's
+/// names; other trajectories are ignored), or `None` when `labelled` shows no motion (it is itself standing, or
+/// too little of it is named to calibrate on).
+///
+/// Markers and their reference positions, the up axis and the name stay the standing template's. A pair the
+/// labelled trial never shows together keeps the standing statistics; a marker it shows too rarely to calibrate
+/// on is in no segment.
+pub fn refit(standing: &Template, labelled: &Trial, opts: &RefitOptions) -> Option<Template> {
+    let known: Vec<usize> = (0..labelled.markers())
+        .filter(|&t| standing.index_of(&labelled.labels[t]).is_some())
+        .collect();
+    if known.len() < 3 {
+        return None;
+    }
+    let mut named = labelled.select(&known);
+    named.labels = known.iter().map(|&t| labelled.labels[t].clone()).collect();
+    let moving = calibrate_with_report(&named, &opts.calibrate).ok()?;
+    if moving.segments_from != SegmentSource::Motion {
+        return None;
+    }
+    let segments: Vec<Segment> = moving.template.segments;
+    let key = |a: &str, b: &str| {
+        if a <= b {
+            (a.to_owned(), b.to_owned())
+        } else {
+            (b.to_owned(), a.to_owned())
+        }
+    };
+    let mut from_motion: HashMap<(String, String), PairDistance> = moving
+        .template
+        .distances
+        .into_iter()
+        .map(|d| (key(&d.a, &d.b), d))
+        .collect();
+    let mut distances: Vec<PairDistance> = standing
+        .distances
+        .iter()
+        .map(|d| {
+            from_motion
+                .remove(&key(&d.a, &d.b))
+                .unwrap_or_else(|| d.clone())
+        })
+        .collect();
+    // Pairs the standing template had no statistics for, in a fixed order.
+    let mut rest: Vec<PairDistance> = from_motion.into_values().collect();
+    rest.sort_by(|x, y| (&x.a, &x.b).cmp(&(&y.a, &y.b)));
+    distances.extend(rest);
+    Some(Template {
+        segments,
+        distances,
+        ..standing.clone()
+    })
+}
+
+/// How well a labelled trial (columns named with the templates' names; others ignored) agrees with the standing
+/// template where both templates agree the markers are rigid: over every pair of markers that share a segment of
+/// `refitted` and every frame that names both, the pairs whose distance is within the standing tolerance of the
+/// standing mean (8 mm + 6 % + 3 sd, as [`crate::boot::BodyModel`] allows) minus those beyond it.
+///
+/// A segment the motion shows rigid keeps the distances it had standing, so a right name adds agreeing pairs
+/// and a wrong one disagreeing pairs, whichever template made the labelling; [`crate::auto`] keeps the second
+/// labelling only when it agrees better than the first (the refit learns from the first labelling's names, and
+/// where those are wrong for long, two markers of a wrist bar swapped for a third of the trial, say, it can
+/// make them wrong for longer).
+pub fn agreement(standing: &Template, refitted: &Template, labelled: &Trial) -> f64 {
+    let column = |name: &str| labelled.labels.iter().position(|l| l == name);
+    let mut checks: Vec<(usize, usize, f64, f64)> = Vec::new();
+    for s in &refitted.segments {
+        for (i, a) in s.markers.iter().enumerate() {
+            for b in &s.markers[i + 1..] {
+                if let (Some(ca), Some(cb), Some(d)) =
+                    (column(a), column(b), standing.distance(a, b))
+                {
+                    checks.push((ca, cb, d.mean_mm, 8.0 + 0.06 * d.mean_mm + 3.0 * d.sd_mm));
+                }
+            }
+        }
+    }
+    let mut score = 0.0;
+    for f in 0..labelled.frames() {
+        for &(ca, cb, mean, tol) in &checks {
+            if let (Some(p), Some(q)) = (labelled.get(f, ca), labelled.get(f, cb)) {
+                score += 1.0 - 2.0 * (((p - q).norm() - mean).abs() / tol).min(1.0);
+            }
+        }
+    }
+    score
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibration::calibrate;
+    use crate::synthetic::{TurningOptions, labelled_turning_figure};
+
+    fn standing() -> Trial {
+        labelled_turning_figure(&TurningOptions {
+            frames: 50,
+            turn_deg: 0.0,
+            swing_deg: 0.0,
+            path_radius_mm: 0.0,
+            occlusion: 0.0,
+            ..Default::default()
+        })
+    }
+
+    #[test]
+    fn a_walk_splits_the_standing_groups_that_bend() {
+        let t = calibrate(&standing(), &CalibrateOptions::default()).expect("standing template");
+        let walking = labelled_turning_figure(&TurningOptions::default());
+        let r = refit(&t, &walking, &RefitOptions::default()).expect("a walk shows motion");
+        assert_eq!(r.markers, t.markers);
+        assert_eq!(r.up, t.up);
+        // Some standing group holds markers whose distance the swing changes; no refitted segment does.
+        let swings = |t: &Template, a: &str, b: &str| {
+            r.distance(a, b).expect("pair statistics").sd_mm > 5.0
+                && t.segment_of(a) == t.segment_of(b)
+        };
+        let bent = |t: &Template| {
+            t.segments.iter().any(|s| {
+                s.markers
+                    .iter()
+                    .any(|a| s.markers.iter().any(|b| a != b && swings(t, a, b)))
+            })
+        };
+        assert!(bent(&t), "{:?}", t.segments);
+        assert!(!bent(&r), "{:?}", r.segments);
+    }
+
+    #[test]
+    fn two_names_swapped_agree_worse_with_the_standing_shape() {
+        let t = calibrate(&standing(), &CalibrateOptions::default()).expect("standing template");
+        let walking = labelled_turning_figure(&TurningOptions::default());
+        let r = refit(&t, &walking, &RefitOptions::default()).expect("a walk shows motion");
+        let right = agreement(&t, &r, &walking);
+        // Every frame's points are where the right names put them, so nearly every check agrees.
+        let checks: usize = r
+            .segments
+            .iter()
+            .map(|s| s.markers.len() * (s.markers.len() - 1) / 2)
+            .sum();
+        assert!(
+            right > 0.5 * (checks * walking.frames()) as f64,
+            "{right} of {checks} checks"
+        );
+        // Two markers of one segment, their names swapped from the middle of the trial on.
+        let s = r
+            .segments
+            .iter()
+            .find(|s| s.markers.len() >= 3)
+            .expect("a segment of three");
+        let (a, b) = (
+            walking
+                .labels
+                .iter()
+                .position(|l| *l == s.markers[0])
+                .expect("column"),
+            walking
+                .labels
+                .iter()
+                .position(|l| *l == s.markers[1])
+                .expect("column"),
+        );
+        let mut swapped = walking.clone();
+        for f in walking.frames() / 2..walking.frames() {
+            swapped.set(f, a, walking.get(f, b));
+            swapped.set(f, b, walking.get(f, a));
+        }
+        let wrong = agreement(&t, &r, &swapped);
+        assert!(wrong < right, "{wrong} ≥ {right}");
+    }
+
+    #[test]
+    fn a_standing_trial_gives_nothing_to_refit() {
+        let t = calibrate(&standing(), &CalibrateOptions::default()).expect("standing template");
+        assert_eq!(refit(&t, &standing(), &RefitOptions::default()), None);
+    }
+}
