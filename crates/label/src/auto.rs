@@ -174,19 +174,28 @@ pub fn assign(trial: &Trial, template: &Template, options: &AutoOptions) -> Labe
 /// 98.40 to 99.13 %; always keeping the second labelling lost 2 points on the turn under soma + yaw (seed 1),
 /// where the first labelling's wrist bar swap, learnt by the refit, came back longer.
 pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> Labelling {
+    assign_refitting(trial, model, options).0
+}
+
+/// [`assign_with_model`], and the refitted model when the second labelling was kept.
+fn assign_refitting(
+    trial: &Trial,
+    model: &BodyModel,
+    options: &AutoOptions,
+) -> (Labelling, Option<BodyModel>) {
     let started = Instant::now();
     let first = assign_once(trial, model, options);
     // A template from motion already knows which markers move together, and with no boot there is nothing to
     // learn from.
     let Some(ro) = options.refit.as_ref().filter(|_| !model.dynamic) else {
-        return first;
+        return (first, None);
     };
     if first.tracked.boot_frame.is_none() {
-        return first;
+        return (first, None);
     }
     let named = build_output(trial, model, &first);
     let Some(template) = crate::refit::refit(&model.template, &named, ro) else {
-        return first;
+        return (first, None);
     };
     let mut refitted = BodyModel::new(&template);
     // The refitted statistics come from motion (`refit` gives none otherwise). The markers the first labelling
@@ -210,17 +219,23 @@ pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions
         agreement_after: after,
     });
     if after > before {
-        Labelling {
-            seconds,
-            refit,
-            ..second
-        }
+        (
+            Labelling {
+                seconds,
+                refit,
+                ..second
+            },
+            Some(refitted),
+        )
     } else {
-        Labelling {
-            seconds,
-            refit,
-            ..first
-        }
+        (
+            Labelling {
+                seconds,
+                refit,
+                ..first
+            },
+            None,
+        )
     }
 }
 
@@ -492,9 +507,11 @@ fn cross_boots(options: &AutoOptions, model: &BodyModel, frames: usize) -> usize
 /// Labels the trial and builds the output trial and the quality report.
 pub fn label(trial: &Trial, template: &Template, options: &AutoOptions) -> (Trial, Report) {
     let model = BodyModel::new(template);
-    let labelling = assign_with_model(trial, &model, options);
+    let (labelling, refitted) = assign_refitting(trial, &model, options);
     let out = build_output(trial, &model, &labelling);
-    let report = crate::report::build(&model, &out, &labelling);
+    // The segment checks and the confidence are the ones the kept labelling was made with: a standing template's
+    // group across the knee would report every step of a walk as out of tolerance.
+    let report = crate::report::build(refitted.as_ref().unwrap_or(&model), &out, &labelling);
     (out, report)
 }
 

@@ -200,6 +200,37 @@ mod tests {
     }
 
     #[test]
+    fn the_report_says_whether_a_standing_template_was_refitted() {
+        let standing_template =
+            calibrate(&standing(), &CalibrateOptions::default()).expect("standing template");
+        let (walking, _) = crate::synthetic::turning_figure(&TurningOptions::default());
+        let options = crate::auto::AutoOptions::default();
+        let (_, report) = crate::auto::label(&walking, &standing_template, &options);
+        let r = report.refit.expect("a standing template is refitted");
+        // The figure's limbs are rigid: the first labelling is already right, and agrees as well as the second.
+        assert!(!r.kept, "{r:?}");
+        assert!(report.summary().contains("standing template"));
+        assert!(
+            serde_json::to_string(&report)
+                .expect("json")
+                .contains("\"refit\"")
+        );
+        // Labelled once, the report leaves the field out.
+        let once = crate::auto::AutoOptions {
+            refit: None,
+            ..options
+        };
+        let (_, report) = crate::auto::label(&walking, &standing_template, &once);
+        assert_eq!(report.refit, None);
+        assert!(!report.summary().contains("standing template"));
+        assert!(
+            !serde_json::to_string(&report)
+                .expect("json")
+                .contains("\"refit\"")
+        );
+    }
+
+    #[test]
     fn a_standing_trial_gives_nothing_to_refit() {
         let t = calibrate(&standing(), &CalibrateOptions::default()).expect("standing template");
         assert_eq!(refit(&t, &standing(), &RefitOptions::default()), None);
