@@ -152,6 +152,40 @@ fn a_standing_template_refitted_from_the_walk_names_the_knee() {
     assert_accuracy(&e, 0.999, "walk");
 }
 
+/// The standing template ties the hanging left wrist to the left hip bone (its group is topped up with its nearest
+/// neighbours). Walking, the wrist swings, and the labeller stops checking that pair; the quality report says so and
+/// no longer lists it as out of tolerance in all 255 frames, as it did.
+#[test]
+fn the_report_lists_the_standing_pairs_the_walk_shows_loose_instead_of_their_violations() {
+    let statik = load(
+        "biomechzoo-mcgill--HC002D__Static__HC002D02.c3d",
+        usize::MAX,
+    );
+    let template = calibrate(&statik, &CalibrateOptions::default()).unwrap();
+    let walk = load(
+        "biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d",
+        usize::MAX,
+    );
+    let (_, report) = label::auto::label(&walk, &template, &label::auto::AutoOptions::default());
+    let wrist_hip =
+        |p: &[String]| p.contains(&"LWRA".to_string()) && p.contains(&"LASI".to_string());
+    assert!(
+        report.loose_pairs.iter().any(|p| wrist_hip(p)),
+        "{:?}",
+        report.loose_pairs
+    );
+    for v in &report.segment_violations {
+        assert!(
+            !report
+                .loose_pairs
+                .iter()
+                .any(|p| p.iter().all(|m| v.markers.contains(m))),
+            "{:?} is loose and reported as a violation",
+            v.markers
+        );
+    }
+}
+
 /// A template from a static trial has markers taken off before the motion trials (HC002D's static has 15 the turn
 /// lacks: medial malleoli, knee-axis wands, virtual points). Ghosts near where they would be used to get their
 /// names for a few frames, each a name with no right answer in the turn, so a class with an F1 of 0: the turn's F1

@@ -174,34 +174,46 @@ pub fn assign(trial: &Trial, template: &Template, options: &AutoOptions) -> Labe
 /// 98.40 to 99.13 %; always keeping the second labelling lost 2 points on the turn under soma + yaw (seed 1),
 /// where the first labelling's wrist bar swap, learnt by the refit, came back longer.
 pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> Labelling {
-    assign_refitting(trial, model, options).0
+    assign_refitting(trial, model, options).labelling
 }
 
-/// [`assign_with_model`], and the refitted model when the second labelling was kept.
-fn assign_refitting(
-    trial: &Trial,
-    model: &BodyModel,
-    options: &AutoOptions,
-) -> (Labelling, Option<BodyModel>) {
+/// What [`assign_refitting`] gives: the labelling, and the models it was made with when they are not the one
+/// given.
+struct Refitted {
+    labelling: Labelling,
+    /// The refitted model, when the second labelling was kept.
+    made_with: Option<BodyModel>,
+    /// The model the names were last checked against, when the trial showed some of its rigid pairs loose: the
+    /// one they were made with, without those pairs.
+    checked_with: Option<BodyModel>,
+}
+
+/// [`assign_with_model`], and the models the kept labelling was made and checked with.
+fn assign_refitting(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> Refitted {
+    let once = |labelling, checked_with| Refitted {
+        labelling,
+        made_with: None,
+        checked_with,
+    };
     let started = Instant::now();
-    let first = assign_once(trial, model, options);
+    let (first, first_checked) = assign_once(trial, model, options);
     // A template from motion already knows which markers move together, and with no boot there is nothing to
     // learn from.
     let Some(ro) = options.refit.as_ref().filter(|_| !model.dynamic) else {
-        return (first, None);
+        return once(first, first_checked);
     };
     if first.tracked.boot_frame.is_none() {
-        return (first, None);
+        return once(first, first_checked);
     }
     let named = build_output(trial, model, &first);
     let Some(template) = crate::refit::refit(&model.template, &named, ro) else {
-        return (first, None);
+        return once(first, first_checked);
     };
     let mut refitted = BodyModel::new(&template);
     // The refitted statistics come from motion (`refit` gives none otherwise). The markers the first labelling
     // never named keep their standing statistics, which can pull the median range under `dynamic`'s threshold.
     refitted.dynamic = true;
-    let second = assign_once(trial, &refitted, options);
+    let (second, second_checked) = assign_once(trial, &refitted, options);
     let renamed = build_output(trial, &refitted, &second);
     // Each labelling judged on the segments its own names show rigid.
     let again = crate::refit::refit(&model.template, &renamed, ro);
@@ -219,28 +231,34 @@ fn assign_refitting(
         agreement_after: after,
     });
     if after > before {
-        (
-            Labelling {
+        Refitted {
+            labelling: Labelling {
                 seconds,
                 refit,
                 ..second
             },
-            Some(refitted),
-        )
+            made_with: Some(refitted),
+            checked_with: second_checked,
+        }
     } else {
-        (
+        once(
             Labelling {
                 seconds,
                 refit,
                 ..first
             },
-            None,
+            first_checked,
         )
     }
 }
 
-/// One labelling of the trial with `model`.
-fn assign_once(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> Labelling {
+/// One labelling of the trial with `model`, and `model` without the rigid pairs this trial showed loose, when
+/// some were ([`crate::loose_pairs`]): the pairs the passes after the vote checked.
+fn assign_once(
+    trial: &Trial,
+    model: &BodyModel,
+    options: &AutoOptions,
+) -> (Labelling, Option<BodyModel>) {
     let started = Instant::now();
     let (frames, nt) = (trial.frames(), trial.markers());
     let kind = match options.input {
@@ -355,6 +373,7 @@ fn assign_once(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> Label
             prior
         };
     }
+    let mut checked_with = None;
     if tracked.boot_frame.is_some() && !frag_names.is_empty() {
         // The template's rigid pairs, as this trial shows them.
         let refined = options
@@ -413,6 +432,7 @@ fn assign_once(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> Label
             };
             crate::sporadic::withdraw(&obs, &mut frag_names, &keep, model.len(), so);
         }
+        checked_with = refined.map(|r| r.0);
     }
     if !frag_names.is_empty() {
         for f in 0..frames {
@@ -474,17 +494,20 @@ fn assign_once(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> Label
             }
         }
     }
-    Labelling {
-        names,
-        input_trajectories: nt,
-        input: kind,
-        tracked,
-        fragments,
-        swaps,
-        relabelled,
-        seconds,
-        refit: None,
-    }
+    (
+        Labelling {
+            names,
+            input_trajectories: nt,
+            input: kind,
+            tracked,
+            fragments,
+            swaps,
+            relabelled,
+            seconds,
+            refit: None,
+        },
+        checked_with,
+    )
 }
 
 /// How many cross-check boots a trial of `frames` frames gets. Each costs a boot, about a millisecond for 40
@@ -507,11 +530,19 @@ fn cross_boots(options: &AutoOptions, model: &BodyModel, frames: usize) -> usize
 /// Labels the trial and builds the output trial and the quality report.
 pub fn label(trial: &Trial, template: &Template, options: &AutoOptions) -> (Trial, Report) {
     let model = BodyModel::new(template);
-    let (labelling, refitted) = assign_refitting(trial, &model, options);
+    let Refitted {
+        labelling,
+        made_with,
+        checked_with,
+    } = assign_refitting(trial, &model, options);
     let out = build_output(trial, &model, &labelling);
-    // The segment checks and the confidence are the ones the kept labelling was made with: a standing template's
-    // group across the knee would report every step of a walk as out of tolerance.
-    let report = crate::report::build(refitted.as_ref().unwrap_or(&model), &out, &labelling);
+    // The segment checks and the confidence are the ones the kept labelling was last checked with: the refitted
+    // model, without the pairs the trial showed loose. A standing template ties the hanging wrist to the pelvis
+    // and groups the thigh with the shank, and would report every step of a walk as out of tolerance.
+    let made = made_with.as_ref().unwrap_or(&model);
+    let checked = checked_with.as_ref().unwrap_or(made);
+    let mut report = crate::report::build(checked, &out, &labelling);
+    report.loose_pairs = crate::report::loose_pairs(made, checked);
     (out, report)
 }
 

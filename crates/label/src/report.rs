@@ -77,6 +77,11 @@ pub struct Report {
     pub suspected_swaps: Vec<Swap>,
     pub relabelled: Vec<Relabel>,
     pub segment_violations: Vec<SegmentViolation>,
+    /// Template pairs checked as rigid that this trial shows are not (their distance swings far beyond the
+    /// tolerance through the middle of its range, [`crate::loose_pairs`]): left out of `segment_violations` and
+    /// the confidence.
+    #[serde(default)]
+    pub loose_pairs: Vec<Vec<String>>,
     pub per_marker: Vec<MarkerQuality>,
     pub mean_confidence: f64,
     /// Per frame: share of the markers one could expect there (`min(markers, points)`) that are labelled and agree
@@ -192,6 +197,7 @@ pub fn build(model: &BodyModel, out: &Trial, labelling: &Labelling) -> Report {
         suspected_swaps: labelling.swaps.clone(),
         relabelled: labelling.relabelled.clone(),
         segment_violations,
+        loose_pairs: Vec::new(),
         per_marker,
         mean_confidence,
         confidence,
@@ -291,6 +297,25 @@ impl Report {
                 self.relabelled.len()
             );
         }
+        if !self.loose_pairs.is_empty() {
+            let shown: Vec<String> = self
+                .loose_pairs
+                .iter()
+                .take(5)
+                .map(|p| p.join("–"))
+                .collect();
+            let _ = writeln!(
+                s,
+                "{} template pair(s) this trial shows are not rigid, not checked: {}{}",
+                self.loose_pairs.len(),
+                shown.join(", "),
+                if self.loose_pairs.len() > 5 {
+                    ", …"
+                } else {
+                    ""
+                }
+            );
+        }
         let bad: Vec<&SegmentViolation> = self
             .segment_violations
             .iter()
@@ -311,6 +336,15 @@ impl Report {
         }
         s
     }
+}
+
+/// The rigid pairs of `made` that `checked` left out, by name (see [`Report::loose_pairs`]).
+pub fn loose_pairs(made: &BodyModel, checked: &BodyModel) -> Vec<Vec<String>> {
+    made.pairs
+        .iter()
+        .filter(|p| !checked.pairs.iter().any(|q| (q.a, q.b) == (p.a, p.b)))
+        .map(|p| vec![made.names[p.a].clone(), made.names[p.b].clone()])
+        .collect()
 }
 
 fn list(frames: &[usize]) -> String {
