@@ -152,6 +152,34 @@ fn a_standing_template_refitted_from_the_walk_names_the_knee() {
     assert_accuracy(&e, 0.999, "walk");
 }
 
+/// The refit's second labelling of the walk under soma (no rotation, seed 3) is right everywhere, where the first
+/// has three left-hand markers named round a cycle and LELB unnamed (measured 0.9489). Judged each on the segments
+/// its own names show rigid, the first scored better and was kept; judged both on the pairs either shows rigid,
+/// the second is: measured 1.0.
+#[test]
+fn both_labellings_are_judged_on_the_same_pairs() {
+    let statik = load(
+        "biomechzoo-mcgill--HC002D__Static__HC002D02.c3d",
+        usize::MAX,
+    );
+    let template = calibrate(&statik, &CalibrateOptions::default()).unwrap();
+    let walk = load(
+        "biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d",
+        usize::MAX,
+    );
+    let e = run_with(
+        &walk,
+        &template,
+        CorruptOptions {
+            protocol: Protocol::Soma,
+            rotate: Rotate::None,
+            seed: 3,
+            ..Default::default()
+        },
+    );
+    assert_accuracy(&e, 0.999, "walk");
+}
+
 /// The standing template ties the hanging left wrist to the left hip bone (its group is topped up with its nearest
 /// neighbours). Walking, the wrist swings, and the labeller stops checking that pair; the quality report says so and
 /// no longer lists it as out of tolerance in all 255 frames, as it did.

@@ -168,11 +168,13 @@ pub fn assign(trial: &Trial, template: &Template, options: &AutoOptions) -> Labe
 ///
 /// A standing template (one whose statistics show no motion) labels the trial twice: once as it is, then once
 /// refitted from that labelling ([`crate::refit`]), and the second labelling is kept when its markers agree
-/// better with the standing template's shape on the segments its own motion shows rigid
-/// ([`crate::refit::agreement`]). On HC002D's walk and turn, labelled with the template of their static trial
-/// (`eval`, seeds 1–5, both protocols, each rotation), no cell of the table went down and clean + so3 went from
-/// 98.40 to 99.13 %; always keeping the second labelling lost 2 points on the turn under soma + yaw (seed 1),
-/// where the first labelling's wrist bar swap, learnt by the refit, came back longer.
+/// better with the standing template's shape ([`crate::refit::agreement`]) on the pairs that either labelling's
+/// own motion shows rigid. On HC002D's walk and turn, labelled with the template of their static trial (`eval`,
+/// seeds 1–5, both protocols, each rotation), no cell of the table went down, clean + so3 went from 98.40 to
+/// 99.13 % and soma from 97.65 to 98.18 %. Always keeping the second labelling lost 2 points on the turn under
+/// soma + yaw (seed 1), where the first labelling's wrist bar swap, learnt by the refit, came back longer;
+/// judging each labelling on its own motion's segments only rejected a second labelling of the walk that was
+/// right everywhere (soma, seed 3: 94.89 % kept instead of 100 %).
 pub fn assign_with_model(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> Labelling {
     assign_refitting(trial, model, options).labelling
 }
@@ -215,14 +217,11 @@ fn assign_refitting(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> 
     refitted.dynamic = true;
     let (second, second_checked) = assign_once(trial, &refitted, options);
     let renamed = build_output(trial, &refitted, &second);
-    // Each labelling judged on the segments its own names show rigid.
+    // Both labellings judged on the same checks: every pair that either labelling's own motion shows rigid.
     let again = crate::refit::refit(&model.template, &renamed, ro);
-    let before = crate::refit::agreement(&model.template, &template, &named);
-    let after = crate::refit::agreement(
-        &model.template,
-        again.as_ref().unwrap_or(&template),
-        &renamed,
-    );
+    let both: Vec<&Template> = std::iter::once(&template).chain(again.as_ref()).collect();
+    let before = crate::refit::agreement(&model.template, &both, &named);
+    let after = crate::refit::agreement(&model.template, &both, &renamed);
     // Both labellings and the refit in between.
     let seconds = started.elapsed().as_secs_f64();
     let refit = Some(RefitOutcome {

@@ -82,29 +82,41 @@ pub fn refit(standing: &Template, labelled: &Trial, opts: &RefitOptions) -> Opti
 }
 
 /// How well a labelled trial (columns named with the templates' names; others ignored) agrees with the standing
-/// template where both templates agree the markers are rigid: over every pair of markers that share a segment of
-/// `refitted` and every frame that names both, the pairs whose distance is within the standing tolerance of the
-/// standing mean (8 mm + 6 % + 3 sd, as [`crate::boot::BodyModel`] allows) minus those beyond it.
+/// template where the motion shows markers rigid: over every pair of markers that share a segment of one of the
+/// `refitted` templates (each pair once) and every frame that names both, 1 − 2·min(1, |d − m| / tol) summed,
+/// with m the standing mean and tol the standing tolerance (8 mm + 6 % + 3 sd, as [`crate::boot::BodyModel`]
+/// allows): 1 for a distance right on the standing one, −1 for one at or beyond the tolerance. Graded, not
+/// counted: the two markers of a wrist bar, swapped, stay within the tolerance of each other's distances.
 ///
 /// A segment the motion shows rigid keeps the distances it had standing, so a right name adds agreeing pairs
-/// and a wrong one disagreeing pairs, whichever template made the labelling; [`crate::auto`] keeps the second
-/// labelling only when it agrees better than the first (the refit learns from the first labelling's names, and
-/// where those are wrong for long, two markers of a wrist bar swapped for a third of the trial, say, it can
-/// make them wrong for longer).
-pub fn agreement(standing: &Template, refitted: &Template, labelled: &Trial) -> f64 {
+/// and a wrong one disagreeing pairs, whichever template made the labelling. [`crate::auto`] scores both its
+/// labellings on the segments of both their refits, the same checks for each, and keeps the second only when it
+/// agrees better (the refit learns from the first labelling's names, and where those are wrong for long, two
+/// markers of a wrist bar swapped for a third of the trial, say, it can make them wrong for longer).
+pub fn agreement(standing: &Template, refitted: &[&Template], labelled: &Trial) -> f64 {
     let column = |name: &str| labelled.labels.iter().position(|l| l == name);
     let mut checks: Vec<(usize, usize, f64, f64)> = Vec::new();
-    for s in &refitted.segments {
-        for (i, a) in s.markers.iter().enumerate() {
-            for b in &s.markers[i + 1..] {
-                if let (Some(ca), Some(cb), Some(d)) =
-                    (column(a), column(b), standing.distance(a, b))
-                {
-                    checks.push((ca, cb, d.mean_mm, 8.0 + 0.06 * d.mean_mm + 3.0 * d.sd_mm));
+    for t in refitted {
+        for s in &t.segments {
+            for (i, a) in s.markers.iter().enumerate() {
+                for b in &s.markers[i + 1..] {
+                    if let (Some(ca), Some(cb), Some(d)) =
+                        (column(a), column(b), standing.distance(a, b))
+                    {
+                        checks.push((
+                            ca.min(cb),
+                            ca.max(cb),
+                            d.mean_mm,
+                            8.0 + 0.06 * d.mean_mm + 3.0 * d.sd_mm,
+                        ));
+                    }
                 }
             }
         }
     }
+    // A pair rigid in several of the templates is checked once.
+    checks.sort_by_key(|c| (c.0, c.1));
+    checks.dedup_by_key(|c| (c.0, c.1));
     let mut score = 0.0;
     for f in 0..labelled.frames() {
         for &(ca, cb, mean, tol) in &checks {
@@ -161,7 +173,7 @@ mod tests {
         let t = calibrate(&standing(), &CalibrateOptions::default()).expect("standing template");
         let walking = labelled_turning_figure(&TurningOptions::default());
         let r = refit(&t, &walking, &RefitOptions::default()).expect("a walk shows motion");
-        let right = agreement(&t, &r, &walking);
+        let right = agreement(&t, &[&r], &walking);
         // Every frame's points are where the right names put them, so nearly every check agrees.
         let checks: usize = r
             .segments
@@ -195,7 +207,7 @@ mod tests {
             swapped.set(f, a, walking.get(f, b));
             swapped.set(f, b, walking.get(f, a));
         }
-        let wrong = agreement(&t, &r, &swapped);
+        let wrong = agreement(&t, &[&r], &swapped);
         assert!(wrong < right, "{wrong} ≥ {right}");
     }
 
