@@ -171,7 +171,7 @@ pub fn assign(trial: &Trial, template: &Template, options: &AutoOptions) -> Labe
 /// better with the standing template's shape ([`crate::refit::agreement`]) on the pairs that either labelling's
 /// own motion shows rigid. On HC002D's walk and turn, labelled with the template of their static trial (`eval`,
 /// seeds 1–5, both protocols, each rotation), no cell of the table went down, clean + so3 went from 98.40 to
-/// 99.13 % and soma from 97.65 to 98.18 %. Always keeping the second labelling lost 2 points on the turn under
+/// 99.13 % and soma from 97.65 to 98.19 %. Always keeping the second labelling lost 2 points on the turn under
 /// soma + yaw (seed 1), where the first labelling's wrist bar swap, learnt by the refit, came back longer;
 /// judging each labelling on its own motion's segments only rejected a second labelling of the walk that was
 /// right everywhere (soma, seed 3: 94.89 % kept instead of 100 %).
