@@ -45,3 +45,8 @@ echo "## Template from another dynamic trial: HC002D's straight walk labelling t
 run calibrate "$t/biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d" -o "$tmp/hc002d06.toml" >/dev/null
 run eval "$t/biomechzoo-mcgill--HC002D__Turn__HC002D25.c3d" --template "$tmp/hc002d06.toml" \
   --protocol clean,soma --rotate none,yaw,so3 --method auto,paper --seed "$seeds" --wide
+echo
+echo "## Static-calibrated from a T-pose: OpenSim's subject01 static trial (arms held out) labelling their walk, seeds $seeds (cells: mean over seeds)"
+run calibrate "$t/opensim-models--Pipelines__Gait2392_Simbody__subject01_static.trc" -o "$tmp/subject01.toml" >/dev/null
+run eval "$t/opensim-models--Pipelines__Gait2392_Simbody__subject01_walk1.trc" --template "$tmp/subject01.toml" \
+  --protocol clean,soma --rotate none,yaw,so3 --method auto,paper --seed "$seeds" --wide

@@ -214,6 +214,35 @@ fn the_report_lists_the_standing_pairs_the_walk_shows_loose_instead_of_their_vio
     }
 }
 
+/// OpenSim's subject01 stands for their static trial in a T-pose (arms held out) and walks with the arms down, the
+/// shoulders lower by 30-80 mm. Against that template no boot of the walk verifies 60% of its markers: under soma
+/// + yaw on seed 3 none of its 32 tries reached it and nothing was labelled (measured 0.0). With a standing template
+/// the best first boot is taken when it verifies 40%: the legs, pelvis and head are then named, the arms are not
+/// (measured 0.8378; seeds 1-3 0.78-0.88 under every protocol, see the README).
+#[test]
+fn a_t_pose_template_still_boots_the_walk() {
+    let statik = load(
+        "opensim-models--Pipelines__Gait2392_Simbody__subject01_static.trc",
+        usize::MAX,
+    );
+    let template = calibrate(&statik, &CalibrateOptions::default()).unwrap();
+    let walk = load(
+        "opensim-models--Pipelines__Gait2392_Simbody__subject01_walk1.trc",
+        usize::MAX,
+    );
+    let e = run_with(
+        &walk,
+        &template,
+        CorruptOptions {
+            protocol: Protocol::Soma,
+            rotate: Rotate::Yaw,
+            seed: 3,
+            ..Default::default()
+        },
+    );
+    assert_accuracy(&e, 0.75, "walk");
+}
+
 /// A template from a static trial has markers taken off before the motion trials (HC002D's static has 15 the turn
 /// lacks: medial malleoli, knee-axis wands, virtual points). Ghosts near where they would be used to get their
 /// names for a few frames, each a name with no right answer in the turn, so a class with an F1 of 0: the turn's F1

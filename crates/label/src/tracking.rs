@@ -112,6 +112,9 @@ pub struct TrackOptions {
     pub boot: BootOptions,
     /// Frames tried for the first boot (the best accepted one is used).
     pub boot_attempts: usize,
+    /// With a standing template, the share of `min(markers, points)` the best first boot must verify to be taken
+    /// when none reached the boot's entrance ([`crate::boot::BootOptions::entrance`]).
+    pub standing_entrance: f64,
     /// Frames between two searches for markers still missing ([`crate::boot::recover`]).
     pub recover_interval: usize,
 }
@@ -129,6 +132,7 @@ impl Default for TrackOptions {
             fragment_bonus: 0.3,
             boot: BootOptions::default(),
             boot_attempts: 8,
+            standing_entrance: 0.4,
             recover_interval: 10,
         }
     }
@@ -294,6 +298,16 @@ impl State<'_> {
         }
     }
 
+    /// Whether the best first boot, short of the entrance, is still taken: only with a standing template, whose
+    /// pair checks know one pose, so that a subject who walks with the arms down against a template standing with
+    /// them out (a T-pose) verifies little beyond the legs, and only when it verified
+    /// [`TrackOptions::standing_entrance`] of the markers it could.
+    fn standing_fallback(&self, f: usize, bt: &crate::boot::Boot) -> bool {
+        let could = self.n.min(self.obs.frame(f).len()) as f64;
+        !self.model.dynamic
+            && bt.verified as f64 >= (self.opts.standing_entrance * could).ceil().max(3.0)
+    }
+
     /// Boots the frames most likely to succeed (those whose point count is closest to the marker count, spread over
     /// the trial) until one is accepted; applies it and returns its frame.
     fn first_boot(&mut self) -> Option<usize> {
@@ -350,7 +364,7 @@ impl State<'_> {
             }
         }
         let (f, bt) = best?;
-        if !bt.accepted {
+        if !bt.accepted && !self.standing_fallback(f, &bt) {
             return None;
         }
         self.accepted += 1;
