@@ -517,7 +517,8 @@ pub fn refine_and_verify(
     .expect("no score is below an infinite bound")
 }
 
-/// [`refine_and_verify`], given up (`None`) once its score is sure to be no lower than `beat`.
+/// [`refine_and_verify`], given up (`None`) once its score is sure to be no lower than `beat`: first on the global
+/// fit alone ([`rigid_bound`]), then after the first verification.
 ///
 /// After the first verification the score can be bounded from below without growing: a marker assigned then
 /// keeps its point through [`grow`] (which only fills missing markers) and costs either its residual plus a
@@ -536,6 +537,9 @@ fn refine_below(
 ) -> Option<Boot> {
     let n = model.len();
     let m = points.len();
+    if beat.is_finite() && rigid_bound_reaches(model, spacing, &global, options.gate_mm, beat) {
+        return None;
+    }
     let pred = articulate(model, points, Some(spacing), &global, None, None);
     // Every entry is written, row by row: pushed in that order rather than zeroed first and overwritten.
     let mut cost = Vec::with_capacity(n * m);
@@ -630,6 +634,47 @@ fn refine_below(
         lab_from_template: global,
         accepted: verified >= need,
     })
+}
+
+/// Whether the score [`refine_below`] would give the global fit `global` is sure to be no lower than `beat`, told
+/// before anything is articulated, assigned or grown from a lower bound of it (a part in 10⁹ low for rounding, as
+/// the bound after the verification is): most wrong hypotheses of a boot are given up here, at a look-up per marker
+/// instead of an articulation.
+///
+/// Every marker either costs the full gate (not verified) or its residual, which is never negative, plus a
+/// quarter of the capped distance from its point to where the global fit puts it; that distance is at least the
+/// one to the nearest point. So each marker costs at least the least of the gate and a quarter of its capped
+/// nearest distance. Only distances under four gates (and the cap) can cost less than the gate: the nearest point
+/// is looked for within that, and a marker with none there costs at least a quarter of it. The markers not looked
+/// at yet cost at most the gate each in the bound, so the look-ups stop as soon as it can no longer reach `beat`
+/// (the answer is then no, as it would be at the end).
+fn rigid_bound_reaches(
+    model: &BodyModel,
+    spacing: &Spacing,
+    global: &Isometry3<f64>,
+    gate: f64,
+    beat: f64,
+) -> bool {
+    const RIGID_CAP: f64 = 150.0;
+    let cut = (4.0 * gate).min(RIGID_CAP);
+    let n = model.reference.len();
+    let mut bound = 0.0;
+    for (k, r) in model.reference.iter().enumerate() {
+        let x = global * r;
+        let least = match spacing.cloud.nearest_within(&x, cut) {
+            // The nearest point's squared distance, summed as `norm` sums it: its root is that norm.
+            Some((_, d2)) => d2.sqrt(),
+            None => cut,
+        };
+        bound += (0.25 * least.min(RIGID_CAP)).min(gate);
+        if bound * (1.0 - 1e-9) >= beat {
+            return true;
+        }
+        if bound + (n - k - 1) as f64 * gate < beat {
+            return false;
+        }
+    }
+    false
 }
 
 /// Predicts every marker: each segment gets its own rigid transform, the best of (a) the global fit, (b) the
