@@ -1698,6 +1698,11 @@ pub fn cross_check_boots(
     // starts from the sum before its first changed frame, and adds the kept terms of every frame it leaves
     // unchanged, in the same order, so its sum is the full sum to the bit. A trial taken keeps its terms for the
     // next.
+    //
+    // Within a changed frame a renaming moves only a few markers to other points: the terms of a marker's row
+    // (its checks against its neighbours) are the kept ones when neither it nor any of those neighbours is named
+    // on another observation than before, the same distances of the same points. So each frame's rows are kept
+    // too, where each starts among the frame's terms, with the observation each marker was named on.
     #[derive(Default)]
     struct Sums {
         /// The terms, frame after frame, where each sample frame's start, and the running sum before it.
@@ -1705,30 +1710,95 @@ pub fn cross_check_boots(
         start: Vec<usize>,
         before: Vec<f64>,
         total: f64,
+        /// Per sample frame, n + 1 entries: where each marker's row starts among the frame's terms, then their
+        /// count.
+        rows: Vec<u32>,
+        /// Per sample frame, n entries: the observation each marker is named on, `NO_OBS` for none.
+        held: Vec<u32>,
     }
-    /// Adds frame `f`'s terms under `names` to `c`, one by one as the sum takes them, and to `out`.
+    /// No observation, in `Sums::held`.
+    const NO_OBS: u32 = u32::MAX;
+    /// The kept sums of one frame under the labelling renamed: its observation per marker, its rows and terms.
+    struct KeptFrame<'a> {
+        held: &'a [u32],
+        rows: &'a [u32],
+        terms: &'a [f64],
+    }
+    /// Adds frame `f`'s terms under `names` to `c`, one by one as the sum takes them, and to `sums` with the
+    /// frame's rows and observations; a row that `was` (the frame under the labelling renamed) holds unchanged is
+    /// copied from it. `reach[i]`, for at most 64 markers, flags marker i and its neighbours.
+    #[allow(clippy::too_many_arguments)] // one frame's inputs, as the fit passes them
     fn frame_terms(
         obs: &Observations,
         near: &[Vec<(usize, f64, f64)>],
+        reach: &[u64],
         f: usize,
         names: &[Option<u32>],
-        at: &mut [Option<Point3<f64>>],
+        was: Option<KeptFrame>,
         c: &mut f64,
-        out: &mut Vec<f64>,
+        sums: &mut Sums,
     ) {
-        obs.named_in_frame(f, names, at);
+        let n = near.len();
+        let from = sums.held.len();
+        sums.held.resize(from + n, NO_OBS);
+        let held = &mut sums.held[from..];
+        for k in obs.frame(f) {
+            let g = obs.fragment[k];
+            if g != NO_FRAGMENT
+                && let Some(Some(i)) = names.get(g as usize)
+            {
+                held[*i as usize] = k as u32;
+            }
+        }
+        let held = &sums.held[from..];
+        // The markers named on another observation than under the labelling renamed, as bits when they fit.
+        let moved = was.as_ref().map_or(u64::MAX, |w| {
+            if reach.is_empty() {
+                return u64::MAX;
+            }
+            (0..n).fold(0u64, |m, i| m | (u64::from(held[i] != w.held[i]) << i))
+        });
+        let start = sums.terms.len();
         for (i, list) in near.iter().enumerate() {
-            let Some(p) = at[i] else { continue };
+            sums.rows.push((sums.terms.len() - start) as u32);
+            if held[i] == NO_OBS {
+                continue;
+            }
+            if let Some(w) = &was {
+                let same = if reach.is_empty() {
+                    held[i] == w.held[i] && list.iter().all(|&(k, _, _)| held[k] == w.held[k])
+                } else {
+                    reach[i] & moved == 0
+                };
+                if same {
+                    let row = &w.terms[w.rows[i] as usize..w.rows[i + 1] as usize];
+                    for &t in row {
+                        *c += t;
+                    }
+                    sums.terms.extend_from_slice(row);
+                    continue;
+                }
+            }
+            let p = obs.points[held[i] as usize];
             for &(k, mean, tol) in list {
-                if let Some(q) = at[k] {
+                if held[k] != NO_OBS {
+                    let q = obs.points[held[k] as usize];
                     let t = ((p - q).norm() - mean).abs() / tol;
                     *c += t;
-                    out.push(t);
+                    sums.terms.push(t);
                 }
             }
         }
+        sums.rows.push((sums.terms.len() - start) as u32);
     }
-    let mut at = vec![None; n];
+    let reach: Vec<u64> = if n <= 64 {
+        near.iter()
+            .enumerate()
+            .map(|(i, list)| list.iter().fold(1u64 << i, |m, &(k, _, _)| m | (1u64 << k)))
+            .collect()
+    } else {
+        Vec::new()
+    };
     let checks: usize = near.iter().map(Vec::len).sum();
     let (mut kept, mut trial) = (Sums::default(), Sums::default());
     let mut renamed = vec![false; nf];
@@ -1765,6 +1835,8 @@ pub fn cross_check_boots(
         trial.terms.clear();
         trial.start.clear();
         trial.before.clear();
+        trial.rows.clear();
+        trial.held.clear();
         // A renaming keeps about as many terms as the labelling it renames: room for those at once, rather than
         // a copy of the buffer at every doubling on the way there (the buffers take turns, so each grows).
         // The first fit, from nothing, has at most one term per check per sampled frame.
@@ -1773,6 +1845,8 @@ pub fn cross_check_boots(
         } else {
             sample.len() * checks
         });
+        trial.rows.reserve(sample.len() * (n + 1));
+        trial.held.reserve(sample.len() * n);
         let mut c = 0.0;
         if first > 0 {
             trial
@@ -1780,27 +1854,30 @@ pub fn cross_check_boots(
                 .extend_from_slice(&kept.terms[..kept.start[first]]);
             trial.start.extend_from_slice(&kept.start[..first]);
             trial.before.extend_from_slice(&kept.before[..first]);
+            trial.rows.extend_from_slice(&kept.rows[..first * (n + 1)]);
+            trial.held.extend_from_slice(&kept.held[..first * n]);
             c = kept.before.get(first).copied().unwrap_or(kept.total);
         }
         for (x, &f) in sample.iter().enumerate().skip(first) {
             trial.start.push(trial.terms.len());
             trial.before.push(c);
+            let was = names.map(|_| KeptFrame {
+                held: &kept.held[x * n..(x + 1) * n],
+                rows: &kept.rows[x * (n + 1)..(x + 1) * (n + 1)],
+                terms: &kept.terms[kept.start[x]..kept.start[x + 1]],
+            });
             if names.is_none() || changed(&renamed, f) {
-                frame_terms(
-                    obs,
-                    &near,
-                    f,
-                    trial_names,
-                    &mut at,
-                    &mut c,
-                    &mut trial.terms,
-                );
+                frame_terms(obs, &near, &reach, f, trial_names, was, &mut c, trial);
             } else {
                 let terms = &kept.terms[kept.start[x]..kept.start[x + 1]];
                 for &t in terms {
                     c += t;
                 }
                 trial.terms.extend_from_slice(terms);
+                trial
+                    .rows
+                    .extend_from_slice(&kept.rows[x * (n + 1)..(x + 1) * (n + 1)]);
+                trial.held.extend_from_slice(&kept.held[x * n..(x + 1) * n]);
             }
         }
         trial.start.push(trial.terms.len());
