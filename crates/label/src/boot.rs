@@ -701,6 +701,9 @@ pub fn articulate(
     const CAP: f64 = 30.0;
     let mut is_near: Vec<bool> = Vec::new();
     let mut own_spacing: Option<Vec<f64>> = None;
+    // The anchor scan's points fitting one side from its first point, without a spacing (a buffer for all the
+    // segments).
+    let mut third: Vec<usize> = Vec::new();
     // The segment fits below ask for nearest points thousands of times per call: over a sorted cloud. With every
     // point free it is the cloud of all of them in their order, which a boot's spacing holds already.
     let own_cloud;
@@ -852,21 +855,30 @@ pub fn articulate(
                     let d = own_spacing.get_or_insert_with(|| pairwise_distances(points));
                     let m = points.len();
                     let dist = |p: usize, q: usize| d[p * m + q];
-                    for &p in near {
+                    // The r fitting side ac from the current p are the same for every q: listed once per p, in
+                    // the scan's order (what the scan tested for each q, with r ≠ p, tested once). A pair whose
+                    // miss is NaN is not ruled out, as in the scan's `miss > tol` test.
+                    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                    let fits = |miss: f64, tol: f64| !(miss > tol);
+                    'scan: for &p in near {
+                        third.clear();
+                        third.extend(near.iter().copied().filter(|&r| {
+                            r != p && fits((dist(p, r) - dac).abs(), anchor_tol(dac))
+                        }));
+                        if third.is_empty() {
+                            continue;
+                        }
                         for &q in near {
-                            if p == q || (dist(p, q) - dab).abs() > anchor_tol(dab) {
+                            if p == q || !fits((dist(p, q) - dab).abs(), anchor_tol(dab)) {
                                 continue;
                             }
-                            for &r in near {
-                                if r == p
-                                    || r == q
-                                    || (dist(p, r) - dac).abs() > anchor_tol(dac)
-                                    || (dist(q, r) - dbc).abs() > anchor_tol(dbc)
-                                {
+                            for &r in &third {
+                                if r == q || !fits((dist(q, r) - dbc).abs(), anchor_tol(dbc)) {
                                     continue;
                                 }
+                                // The budget spent, the scan places nothing more: it stops here.
                                 if budget == 0 {
-                                    break;
+                                    break 'scan;
                                 }
                                 budget -= 1;
                                 place(
