@@ -40,21 +40,29 @@ pub fn drop_loose_pairs(
     if model.pairs.is_empty() || n == 0 {
         return None;
     }
-    // Up to about 400 frames spread over the trial are enough for percentiles.
+    // Up to about 400 frames spread over the trial are enough for percentiles. Each marker's points over them in
+    // one column (`seen[a * frames + x]`, frame x of the sample): a pair's distances read two columns straight
+    // through, in frame order.
     let step = (obs.frames / 400).max(1);
-    let mut seen: Vec<Vec<Option<nalgebra::Point3<f64>>>> = Vec::new();
-    for f in (0..obs.frames).step_by(step) {
-        let mut at = vec![None; n];
+    let frames = obs.frames.div_ceil(step);
+    let mut seen: Vec<Option<nalgebra::Point3<f64>>> = vec![None; n * frames];
+    let mut at = vec![None; n];
+    for (x, f) in (0..obs.frames).step_by(step).enumerate() {
         obs.named_in_frame(f, names, &mut at);
-        seen.push(at);
+        for (a, p) in at.iter().enumerate() {
+            seen[a * frames + x] = *p;
+        }
     }
+    let column = |a: usize| &seen[a * frames..(a + 1) * frames];
     // Whether markers a and b stay rigid (their 10th–90th percentile range within `spread` tolerances), or
     // `None` with too few frames naming both.
     let rigid = |a: usize, b: usize, tol: Option<f64>| -> Option<bool> {
-        let mut d: Vec<u64> = seen
-            .iter()
-            .filter_map(|at| Some((at[a]? - at[b]?).norm().to_bits()))
-            .collect();
+        let mut d: Vec<u64> = Vec::with_capacity(frames);
+        for (pa, pb) in column(a).iter().zip(column(b)) {
+            if let (Some(pa), Some(pb)) = (pa, pb) {
+                d.push((pa - pb).norm().to_bits());
+            }
+        }
         if d.len() < opts.min_frames.max(2) {
             return None;
         }
