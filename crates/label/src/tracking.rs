@@ -1055,6 +1055,61 @@ pub(crate) fn refine_fragments_in(
         }
         (c, cnt)
     };
+    // The cost of fragment g as marker i over `sample` without the neighbours `skip` and, at once, without those
+    // of `skip_too`: each term taken once for both sums, each sum the one `cost` makes (the same terms in the
+    // same order).
+    let mut reads_both: Vec<(usize, f64, f64, bool, bool)> = Vec::new();
+    let mut cost_both = |holder: &[u32],
+                         held: &[usize],
+                         g: usize,
+                         i: usize,
+                         skip: &[usize],
+                         skip_too: &[usize],
+                         sample: &[usize]|
+     -> ((f64, usize), (f64, usize)) {
+        reads_both.clear();
+        reads_both.extend(near[i].iter().filter_map(|&(k, mean, tol)| {
+            let (one, two) = (!skip.contains(&k), !skip_too.contains(&k));
+            (one || two).then_some((k, mean, tol, one, two))
+        }));
+        let (reads, points) = (&reads_both[..], &obs.points[..]);
+        let ((mut c1, mut n1), (mut c2, mut n2)) = ((0.0, 0), (0.0, 0));
+        for &f in sample {
+            let Some(p) = point_of(g, f) else { continue };
+            let (holder, held) = (&holder[f * n..(f + 1) * n], &held[f * n..(f + 1) * n]);
+            for &(k, mean, tol, one, two) in reads {
+                let h = holder[k];
+                if h == NO_FRAGMENT || h as usize == g {
+                    continue;
+                }
+                if let Some(&q) = points.get(held[k]) {
+                    let t = ((p - q).norm() - mean).abs() / tol;
+                    if one {
+                        c1 += t;
+                        n1 += 1;
+                    }
+                    if two {
+                        c2 += t;
+                        n2 += 1;
+                    }
+                }
+            }
+        }
+        ((c1, n1), (c2, n2))
+    };
+    // The names a fragment's permutation test is about (see below): its own, then its template neighbours held
+    // in the middle frame of its sample, six at most.
+    let labels_at = |holder: &[u32], i: usize, mid: usize| -> Vec<usize> {
+        let mut labels: Vec<usize> = vec![i];
+        labels.extend(
+            near[i]
+                .iter()
+                .map(|x| x.0)
+                .filter(|&j| holder[mid * n + j] != NO_FRAGMENT),
+        );
+        labels.truncate(6);
+        labels
+    };
     // A fragment's list is in frame order, so its frames in `from..=to` are one run of it, found by bisection
     // rather than copied out by a filter before the sample is taken.
     let sample_of = |list: &[(usize, usize)], from: usize, to: usize| -> Vec<usize> {
@@ -1067,6 +1122,11 @@ pub(crate) fn refine_fragments_in(
     // set has dozens of neighbours within reach, and trying them all made this pass the labeller's slowest).
     let closest = BodyModel::closest_neighbours(&near, SWAP_PARTNERS);
     let mut changed = 0;
+    // Writes of `holder` so far: each fragment's cost for the permutations below is taken with its cost for the
+    // swaps, from the same terms, and is still the one they would take while no write came in between (the cost
+    // and the names it is about read nothing else that changes).
+    let mut writes = 0usize;
+    let mut for_permutation: Vec<Option<(usize, (f64, usize))>> = vec![None; nf];
     // Swaps between overlapping fragments named as template neighbours.
     for a in 0..nf {
         let Some(i) = names[a].map(|x| x as usize) else {
@@ -1077,7 +1137,15 @@ pub(crate) fn refine_fragments_in(
         };
         let sample = sample_of(&frag_obs[a], a0, a1);
         // Only a fragment that fits its name poorly is worth a swap test.
-        let (c, cnt) = cost(&holder, &held, a, i, &[i], &sample);
+        let (c, cnt) = match sample.get(sample.len() / 2) {
+            Some(&mid) => {
+                let labels = labels_at(&holder, i, mid);
+                let (own, permuted) = cost_both(&holder, &held, a, i, &[i], &labels, &sample);
+                for_permutation[a] = Some((writes, permuted));
+                own
+            }
+            None => cost(&holder, &held, a, i, &[i], &sample),
+        };
         if cnt < 5 || c / (cnt as f64) < 1.0 {
             continue;
         }
@@ -1148,6 +1216,7 @@ pub(crate) fn refine_fragments_in(
             names[a] = Some(j as u32);
             names[b] = Some(i as u32);
             changed += 2;
+            writes += 1;
             break;
         }
     }
@@ -1165,14 +1234,7 @@ pub(crate) fn refine_fragments_in(
         let Some(&mid) = sample.get(sample.len() / 2) else {
             continue;
         };
-        let mut labels: Vec<usize> = vec![i];
-        labels.extend(
-            near[i]
-                .iter()
-                .map(|x| x.0)
-                .filter(|&j| holder[mid * n + j] != NO_FRAGMENT),
-        );
-        labels.truncate(6);
+        let labels = labels_at(&holder, i, mid);
         let frags: Vec<usize> = labels
             .iter()
             .map(|&j| holder[mid * n + j] as usize)
@@ -1180,7 +1242,10 @@ pub(crate) fn refine_fragments_in(
         if frags.len() < 3 || frags[0] != a {
             continue;
         }
-        let (c, cnt) = cost(&holder, &held, a, i, &labels, &sample);
+        let (c, cnt) = match for_permutation[a] {
+            Some((at, kept)) if at == writes => kept,
+            _ => cost(&holder, &held, a, i, &labels, &sample),
+        };
         if cnt < 5 || c / (cnt as f64) < 1.0 {
             continue;
         }
@@ -1243,6 +1308,7 @@ pub(crate) fn refine_fragments_in(
             names[g] = Some(j as u32);
         }
         changed += k;
+        writes += 1;
     }
     // Names for long fragments left without one.
     for g in 0..nf {
