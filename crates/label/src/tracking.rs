@@ -1758,12 +1758,12 @@ pub fn cross_check_boots(
     let overlaps = |a: usize, b: usize| span[a].0 <= span[b].1 && span[b].0 <= span[a].1;
     let near = model.neighbour_pairs();
     let sample: Vec<usize> = (0..frames).step_by((frames / 80).max(1)).collect();
-    // Mean pair-distance error of a labelling over the sample, and its named observations. The sum is one running
-    // sum over the sample's frames in order; a renaming changes the terms only of the frames that hold a renamed
-    // fragment, so each labelling's terms are kept, frame by frame, with the sum before each frame: a trial
-    // starts from the sum before its first changed frame, and adds the kept terms of every frame it leaves
-    // unchanged, in the same order, so its sum is the full sum to the bit. A trial taken keeps its terms for the
-    // next.
+    // Mean pair-distance error of a labelling over the sample (`named_in` counts its named observations). The
+    // sum is one running sum over the sample's frames in order; a renaming changes the terms only of the frames
+    // that hold a renamed fragment, so each labelling's terms are kept, frame by frame, with the sum before each
+    // frame: a trial starts from the sum before its first changed frame, and adds the kept terms of every frame it
+    // leaves unchanged, in the same order, so its sum is the full sum to the bit. A trial taken keeps its terms for
+    // the next.
     //
     // Within a changed frame a renaming moves only a few markers to other points: the terms of a marker's row
     // (its checks against its neighbours) are the kept ones when neither it nor any of those neighbours is named
@@ -1880,7 +1880,7 @@ pub fn cross_check_boots(
                    trial: &mut Sums,
                    names: Option<&[Option<u32>]>,
                    trial_names: &[Option<u32>]|
-     -> (f64, usize) {
+     -> f64 {
         if let Some(names) = names {
             for (r, (a, b)) in renamed.iter_mut().zip(names.iter().zip(trial_names)) {
                 *r = a != b;
@@ -1949,14 +1949,11 @@ pub fn cross_check_boots(
         trial.start.push(trial.terms.len());
         trial.total = c;
         let cnt = trial.terms.len();
-        (
-            if cnt == 0 {
-                f64::INFINITY
-            } else {
-                c / cnt as f64
-            },
-            named_in(trial_names),
-        )
+        if cnt == 0 {
+            f64::INFINITY
+        } else {
+            c / cnt as f64
+        }
     };
     let top = (0..frames).map(|f| obs.frame(f).len()).max().unwrap_or(0);
     // First every boot, so that each fragment's names can be counted across them.
@@ -2010,7 +2007,7 @@ pub fn cross_check_boots(
     let accepted_boots = booted.len();
     let asked_by = |m: u32, i: u32| renames.iter().find(|e| e.0 == (m, i)).map_or(0, |e| e.1);
     let mut taken = 0;
-    let (mut now, mut named) = fit(&kept, &mut trial, None, names);
+    let (mut now, mut named) = (fit(&kept, &mut trial, None, names), named_in(names));
     std::mem::swap(&mut kept, &mut trial);
     for (f, assignment) in booted {
         let r = obs.frame(f);
@@ -2048,21 +2045,26 @@ pub fn cross_check_boots(
             trial_names
         };
         let trial_names = rename(names, &change);
-        let (after, named_after) = fit(&kept, &mut trial, Some(names), &trial_names);
-        // Or most boots agree on every renaming (wherever in the trial they saw it), and the fit is no worse.
-        let agreed = change.iter().all(|&(g, i)| {
-            names[g].is_none_or(|m| {
-                let c = asked_by(m, i);
-                c >= 3 && 2 * c > accepted_boots
-            })
-        });
-        let better = after < (1.0 - margin) * now || (agreed && after <= now);
-        if better && 100 * named_after >= 99 * named {
-            names.copy_from_slice(&trial_names);
-            (now, named) = (after, named_after);
-            std::mem::swap(&mut kept, &mut trial);
-            taken += 1;
-            continue;
+        // A renaming that loses more than 1% of the named observations is not taken however it fits: its fit,
+        // which costs a pass over the sample, is made only for one that keeps enough of them.
+        let named_after = named_in(&trial_names);
+        if 100 * named_after >= 99 * named {
+            let after = fit(&kept, &mut trial, Some(names), &trial_names);
+            // Or most boots agree on every renaming (wherever in the trial they saw it), and the fit is no worse.
+            let agreed = change.iter().all(|&(g, i)| {
+                names[g].is_none_or(|m| {
+                    let c = asked_by(m, i);
+                    c >= 3 && 2 * c > accepted_boots
+                })
+            });
+            let better = after < (1.0 - margin) * now || (agreed && after <= now);
+            if better {
+                names.copy_from_slice(&trial_names);
+                (now, named) = (after, named_after);
+                std::mem::swap(&mut kept, &mut trial);
+                taken += 1;
+                continue;
+            }
         }
         // A boot right about one segment and wrong elsewhere (names shifted round a forearm cluster by tracking,
         // a leg the boot itself got wrong): its names for each segment on their own, where it renames two or more.
@@ -2082,8 +2084,12 @@ pub fn cross_check_boots(
                 continue;
             }
             let trial_names = rename(names, &part);
-            let (after, named_after) = fit(&kept, &mut trial, Some(names), &trial_names);
-            if after < (1.0 - SEGMENT_MARGIN) * now && 100 * named_after >= 99 * named {
+            let named_after = named_in(&trial_names);
+            if 100 * named_after < 99 * named {
+                continue;
+            }
+            let after = fit(&kept, &mut trial, Some(names), &trial_names);
+            if after < (1.0 - SEGMENT_MARGIN) * now {
                 names.copy_from_slice(&trial_names);
                 (now, named) = (after, named_after);
                 std::mem::swap(&mut kept, &mut trial);
