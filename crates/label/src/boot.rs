@@ -1594,14 +1594,23 @@ impl SortedCloud {
         let qa = q[self.axis];
         let from = self.run_start(qa, cut);
         let (mut best, mut at) = (f64::INFINITY, usize::MAX);
-        for k in from..self.key.len() {
-            if !(self.key[k] - qa < cut) {
+        // The columns cut to one length, so that one bound serves every look-up of the walk.
+        let len = self.key.len();
+        let (key, x, y, z, index) = (
+            &self.key[..len],
+            &self.x[..len],
+            &self.y[..len],
+            &self.z[..len],
+            &self.index[..len],
+        );
+        for k in from..len {
+            if !(key[k] - qa < cut) {
                 break;
             }
-            let (dx, dy, dz) = (self.x[k] - q.x, self.y[k] - q.y, self.z[k] - q.z);
+            let (dx, dy, dz) = (x[k] - q.x, y[k] - q.y, z[k] - q.z);
             let d = dx * dx + dy * dy + dz * dz;
-            if d < best || (d == best && self.index[k] < at) {
-                (best, at) = (d, self.index[k]);
+            if d < best || (d == best && index[k] < at) {
+                (best, at) = (d, index[k]);
             }
         }
         (best < cut * cut).then_some((at, best))
@@ -1618,16 +1627,25 @@ impl SortedCloud {
         let qa = q[self.axis];
         let from = self.run_start(qa, cut);
         let mut best = f64::INFINITY;
+        // The columns cut to one length, so that one bound serves every look-up of the walk.
+        let len = self.key.len();
+        let (key, x, y, z, index) = (
+            &self.key[..len],
+            &self.x[..len],
+            &self.y[..len],
+            &self.z[..len],
+            &self.index[..len],
+        );
         // The keys ascend, so `a - qa < cut` holds up to a point and no further: the run ends at the first that
         // fails it, where the bisection for its end would put it.
-        for k in from..self.key.len() {
-            if !(self.key[k] - qa < cut) {
+        for k in from..len {
+            if !(key[k] - qa < cut) {
                 break;
             }
-            if !keep[self.index[k]] {
+            if !keep[index[k]] {
                 continue;
             }
-            let (dx, dy, dz) = (self.x[k] - q.x, self.y[k] - q.y, self.z[k] - q.z);
+            let (dx, dy, dz) = (x[k] - q.x, y[k] - q.y, z[k] - q.z);
             let d = dx * dx + dy * dy + dz * dz;
             best = if d < best { d } else { best };
         }
