@@ -1787,11 +1787,11 @@ impl CoarseCloud {
         let lanes = (to - from).div_ceil(LANES32) * LANES32;
         let mut best = [f32::INFINITY; LANES32];
         let range = from..from + lanes;
-        for ((xs, ys), zs) in self.x[range.clone()]
-            .chunks_exact(LANES32)
-            .zip(self.y[range.clone()].chunks_exact(LANES32))
-            .zip(self.z[range].chunks_exact(LANES32))
-        {
+        // Whole lanes as arrays, so that the three runs are walked in step without a test per chunk.
+        let (xc, _) = self.x[range.clone()].as_chunks::<LANES32>();
+        let (yc, _) = self.y[range.clone()].as_chunks::<LANES32>();
+        let (zc, _) = self.z[range].as_chunks::<LANES32>();
+        for ((xs, ys), zs) in xc.iter().zip(yc).zip(zc) {
             for l in 0..LANES32 {
                 let (dx, dy, dz) = (xs[l] - qx, ys[l] - qy, zs[l] - qz);
                 let d = dx * dx + dy * dy + dz * dz;
