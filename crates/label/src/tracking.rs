@@ -378,6 +378,8 @@ impl State<'_> {
         }
     }
 
+    // Inlined: it is a handful of stores, made for nearly every point of every frame.
+    #[inline(always)]
     fn set(&mut self, f: usize, i: usize, k: usize) {
         self.labels[k] = Some(i as u32);
         self.pos[f * self.n + i] = Some(self.obs.points[k]);
