@@ -2028,14 +2028,24 @@ pub fn cross_check_boots(
         // given up, when free, else none.
         let rename = |names: &[Option<u32>], change: &[(usize, u32)]| -> Vec<Option<u32>> {
             let mut trial_names = names.to_vec();
+            // The fragments renamed and the names they take, flagged: most fragments are neither, and hold no
+            // name taken, which the scans of the change below would find out one entry at a time.
+            let (mut in_change, mut taken) = (vec![false; nf], vec![false; n]);
             for &(g, i) in change {
                 trial_names[g] = Some(i);
+                in_change[g] = true;
+                if let Some(t) = taken.get_mut(i as usize) {
+                    *t = true;
+                }
             }
             for h in 0..nf {
-                if change.iter().any(|c| c.0 == h) {
+                if in_change[h] {
                     continue;
                 }
                 let Some(m) = names[h] else { continue };
+                if taken.get(m as usize) == Some(&false) {
+                    continue;
+                }
                 let Some(&(g, _)) = change.iter().find(|&&(g, i)| i == m && overlaps(g, h)) else {
                     continue;
                 };
