@@ -517,7 +517,8 @@ pub fn refine_and_verify(
     .expect("no score is below an infinite bound")
 }
 
-/// [`refine_and_verify`], given up (`None`) once its score is sure to be no lower than `beat`.
+/// [`refine_and_verify`], given up (`None`) once its score is sure to be no lower than `beat`: first on the global
+/// fit alone ([`rigid_bound`]), then after the first verification.
 ///
 /// After the first verification the score can be bounded from below without growing: a marker assigned then
 /// keeps its point through [`grow`] (which only fills missing markers) and costs either its residual plus a
@@ -536,6 +537,9 @@ fn refine_below(
 ) -> Option<Boot> {
     let n = model.len();
     let m = points.len();
+    if beat.is_finite() && rigid_bound_reaches(model, spacing, &global, options.gate_mm, beat) {
+        return None;
+    }
     let pred = articulate(model, points, Some(spacing), &global, None, None);
     // Every entry is written, row by row: pushed in that order rather than zeroed first and overwritten.
     let mut cost = Vec::with_capacity(n * m);
@@ -632,6 +636,47 @@ fn refine_below(
     })
 }
 
+/// Whether the score [`refine_below`] would give the global fit `global` is sure to be no lower than `beat`, told
+/// before anything is articulated, assigned or grown from a lower bound of it (a part in 10⁹ low for rounding, as
+/// the bound after the verification is): most wrong hypotheses of a boot are given up here, at a look-up per marker
+/// instead of an articulation.
+///
+/// Every marker either costs the full gate (not verified) or its residual, which is never negative, plus a
+/// quarter of the capped distance from its point to where the global fit puts it; that distance is at least the
+/// one to the nearest point. So each marker costs at least the least of the gate and a quarter of its capped
+/// nearest distance. Only distances under four gates (and the cap) can cost less than the gate: the nearest point
+/// is looked for within that, and a marker with none there costs at least a quarter of it. The markers not looked
+/// at yet cost at most the gate each in the bound, so the look-ups stop as soon as it can no longer reach `beat`
+/// (the answer is then no, as it would be at the end).
+fn rigid_bound_reaches(
+    model: &BodyModel,
+    spacing: &Spacing,
+    global: &Isometry3<f64>,
+    gate: f64,
+    beat: f64,
+) -> bool {
+    const RIGID_CAP: f64 = 150.0;
+    let cut = (4.0 * gate).min(RIGID_CAP);
+    let n = model.reference.len();
+    let mut bound = 0.0;
+    for (k, r) in model.reference.iter().enumerate() {
+        let x = global * r;
+        let least = match spacing.cloud.nearest_within(&x, cut) {
+            // The nearest point's squared distance, summed as `norm` sums it: its root is that norm.
+            Some((_, d2)) => d2.sqrt(),
+            None => cut,
+        };
+        bound += (0.25 * least.min(RIGID_CAP)).min(gate);
+        if bound * (1.0 - 1e-9) >= beat {
+            return true;
+        }
+        if bound + (n - k - 1) as f64 * gate < beat {
+            return false;
+        }
+    }
+    false
+}
+
 /// Predicts every marker: each segment gets its own rigid transform, the best of (a) the global fit, (b) the
 /// global fit refined by ICP on the segment alone, and (c) every placement of the segment's anchor triangle on three
 /// points with the same pair distances (pose-free, so a limb posed unlike the template is still found), scored by
@@ -656,6 +701,9 @@ pub fn articulate(
     const CAP: f64 = 30.0;
     let mut is_near: Vec<bool> = Vec::new();
     let mut own_spacing: Option<Vec<f64>> = None;
+    // The anchor scan's points fitting one side from its first point, without a spacing (a buffer for all the
+    // segments).
+    let mut third: Vec<usize> = Vec::new();
     // The segment fits below ask for nearest points thousands of times per call: over a sorted cloud. With every
     // point free it is the cloud of all of them in their order, which a boot's spacing holds already.
     let own_cloud;
@@ -807,21 +855,30 @@ pub fn articulate(
                     let d = own_spacing.get_or_insert_with(|| pairwise_distances(points));
                     let m = points.len();
                     let dist = |p: usize, q: usize| d[p * m + q];
-                    for &p in near {
+                    // The r fitting side ac from the current p are the same for every q: listed once per p, in
+                    // the scan's order (what the scan tested for each q, with r ≠ p, tested once). A pair whose
+                    // miss is NaN is not ruled out, as in the scan's `miss > tol` test.
+                    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                    let fits = |miss: f64, tol: f64| !(miss > tol);
+                    'scan: for &p in near {
+                        third.clear();
+                        third.extend(near.iter().copied().filter(|&r| {
+                            r != p && fits((dist(p, r) - dac).abs(), anchor_tol(dac))
+                        }));
+                        if third.is_empty() {
+                            continue;
+                        }
                         for &q in near {
-                            if p == q || (dist(p, q) - dab).abs() > anchor_tol(dab) {
+                            if p == q || !fits((dist(p, q) - dab).abs(), anchor_tol(dab)) {
                                 continue;
                             }
-                            for &r in near {
-                                if r == p
-                                    || r == q
-                                    || (dist(p, r) - dac).abs() > anchor_tol(dac)
-                                    || (dist(q, r) - dbc).abs() > anchor_tol(dbc)
-                                {
+                            for &r in &third {
+                                if r == q || !fits((dist(q, r) - dbc).abs(), anchor_tol(dbc)) {
                                     continue;
                                 }
+                                // The budget spent, the scan places nothing more: it stops here.
                                 if budget == 0 {
-                                    break;
+                                    break 'scan;
                                 }
                                 budget -= 1;
                                 place(
@@ -1537,14 +1594,23 @@ impl SortedCloud {
         let qa = q[self.axis];
         let from = self.run_start(qa, cut);
         let (mut best, mut at) = (f64::INFINITY, usize::MAX);
-        for k in from..self.key.len() {
-            if !(self.key[k] - qa < cut) {
+        // The columns cut to one length, so that one bound serves every look-up of the walk.
+        let len = self.key.len();
+        let (key, x, y, z, index) = (
+            &self.key[..len],
+            &self.x[..len],
+            &self.y[..len],
+            &self.z[..len],
+            &self.index[..len],
+        );
+        for k in from..len {
+            if !(key[k] - qa < cut) {
                 break;
             }
-            let (dx, dy, dz) = (self.x[k] - q.x, self.y[k] - q.y, self.z[k] - q.z);
+            let (dx, dy, dz) = (x[k] - q.x, y[k] - q.y, z[k] - q.z);
             let d = dx * dx + dy * dy + dz * dz;
-            if d < best || (d == best && self.index[k] < at) {
-                (best, at) = (d, self.index[k]);
+            if d < best || (d == best && index[k] < at) {
+                (best, at) = (d, index[k]);
             }
         }
         (best < cut * cut).then_some((at, best))
@@ -1561,16 +1627,25 @@ impl SortedCloud {
         let qa = q[self.axis];
         let from = self.run_start(qa, cut);
         let mut best = f64::INFINITY;
+        // The columns cut to one length, so that one bound serves every look-up of the walk.
+        let len = self.key.len();
+        let (key, x, y, z, index) = (
+            &self.key[..len],
+            &self.x[..len],
+            &self.y[..len],
+            &self.z[..len],
+            &self.index[..len],
+        );
         // The keys ascend, so `a - qa < cut` holds up to a point and no further: the run ends at the first that
         // fails it, where the bisection for its end would put it.
-        for k in from..self.key.len() {
-            if !(self.key[k] - qa < cut) {
+        for k in from..len {
+            if !(key[k] - qa < cut) {
                 break;
             }
-            if !keep[self.index[k]] {
+            if !keep[index[k]] {
                 continue;
             }
-            let (dx, dy, dz) = (self.x[k] - q.x, self.y[k] - q.y, self.z[k] - q.z);
+            let (dx, dy, dz) = (x[k] - q.x, y[k] - q.y, z[k] - q.z);
             let d = dx * dx + dy * dy + dz * dz;
             best = if d < best { d } else { best };
         }
@@ -1712,11 +1787,11 @@ impl CoarseCloud {
         let lanes = (to - from).div_ceil(LANES32) * LANES32;
         let mut best = [f32::INFINITY; LANES32];
         let range = from..from + lanes;
-        for ((xs, ys), zs) in self.x[range.clone()]
-            .chunks_exact(LANES32)
-            .zip(self.y[range.clone()].chunks_exact(LANES32))
-            .zip(self.z[range].chunks_exact(LANES32))
-        {
+        // Whole lanes as arrays, so that the three runs are walked in step without a test per chunk.
+        let (xc, _) = self.x[range.clone()].as_chunks::<LANES32>();
+        let (yc, _) = self.y[range.clone()].as_chunks::<LANES32>();
+        let (zc, _) = self.z[range].as_chunks::<LANES32>();
+        for ((xs, ys), zs) in xc.iter().zip(yc).zip(zc) {
             for l in 0..LANES32 {
                 let (dx, dy, dz) = (xs[l] - qx, ys[l] - qy, zs[l] - qz);
                 let d = dx * dx + dy * dy + dz * dz;

@@ -392,6 +392,8 @@ impl State<'_> {
         }
     }
 
+    // Inlined: it is a handful of stores, made for nearly every point of every frame.
+    #[inline(always)]
     fn set(&mut self, f: usize, i: usize, k: usize) {
         self.labels[k] = Some(i as u32);
         self.pos[f * self.n + i] = Some(self.obs.points[k]);
@@ -1069,6 +1071,61 @@ pub(crate) fn refine_fragments_in(
         }
         (c, cnt)
     };
+    // The cost of fragment g as marker i over `sample` without the neighbours `skip` and, at once, without those
+    // of `skip_too`: each term taken once for both sums, each sum the one `cost` makes (the same terms in the
+    // same order).
+    let mut reads_both: Vec<(usize, f64, f64, bool, bool)> = Vec::new();
+    let mut cost_both = |holder: &[u32],
+                         held: &[usize],
+                         g: usize,
+                         i: usize,
+                         skip: &[usize],
+                         skip_too: &[usize],
+                         sample: &[usize]|
+     -> ((f64, usize), (f64, usize)) {
+        reads_both.clear();
+        reads_both.extend(near[i].iter().filter_map(|&(k, mean, tol)| {
+            let (one, two) = (!skip.contains(&k), !skip_too.contains(&k));
+            (one || two).then_some((k, mean, tol, one, two))
+        }));
+        let (reads, points) = (&reads_both[..], &obs.points[..]);
+        let ((mut c1, mut n1), (mut c2, mut n2)) = ((0.0, 0), (0.0, 0));
+        for &f in sample {
+            let Some(p) = point_of(g, f) else { continue };
+            let (holder, held) = (&holder[f * n..(f + 1) * n], &held[f * n..(f + 1) * n]);
+            for &(k, mean, tol, one, two) in reads {
+                let h = holder[k];
+                if h == NO_FRAGMENT || h as usize == g {
+                    continue;
+                }
+                if let Some(&q) = points.get(held[k]) {
+                    let t = ((p - q).norm() - mean).abs() / tol;
+                    if one {
+                        c1 += t;
+                        n1 += 1;
+                    }
+                    if two {
+                        c2 += t;
+                        n2 += 1;
+                    }
+                }
+            }
+        }
+        ((c1, n1), (c2, n2))
+    };
+    // The names a fragment's permutation test is about (see below): its own, then its template neighbours held
+    // in the middle frame of its sample, six at most.
+    let labels_at = |holder: &[u32], i: usize, mid: usize| -> Vec<usize> {
+        let mut labels: Vec<usize> = vec![i];
+        labels.extend(
+            near[i]
+                .iter()
+                .map(|x| x.0)
+                .filter(|&j| holder[mid * n + j] != NO_FRAGMENT),
+        );
+        labels.truncate(6);
+        labels
+    };
     // A fragment's list is in frame order, so its frames in `from..=to` are one run of it, found by bisection
     // rather than copied out by a filter before the sample is taken.
     let sample_of = |list: &[(usize, usize)], from: usize, to: usize| -> Vec<usize> {
@@ -1081,6 +1138,11 @@ pub(crate) fn refine_fragments_in(
     // set has dozens of neighbours within reach, and trying them all made this pass the labeller's slowest).
     let closest = BodyModel::closest_neighbours(&near, SWAP_PARTNERS);
     let mut changed = 0;
+    // Writes of `holder` so far: each fragment's cost for the permutations below is taken with its cost for the
+    // swaps, from the same terms, and is still the one they would take while no write came in between (the cost
+    // and the names it is about read nothing else that changes).
+    let mut writes = 0usize;
+    let mut for_permutation: Vec<Option<(usize, (f64, usize))>> = vec![None; nf];
     // Swaps between overlapping fragments named as template neighbours.
     for a in 0..nf {
         let Some(i) = names[a].map(|x| x as usize) else {
@@ -1091,7 +1153,15 @@ pub(crate) fn refine_fragments_in(
         };
         let sample = sample_of(&frag_obs[a], a0, a1);
         // Only a fragment that fits its name poorly is worth a swap test.
-        let (c, cnt) = cost(&holder, &held, a, i, &[i], &sample);
+        let (c, cnt) = match sample.get(sample.len() / 2) {
+            Some(&mid) => {
+                let labels = labels_at(&holder, i, mid);
+                let (own, permuted) = cost_both(&holder, &held, a, i, &[i], &labels, &sample);
+                for_permutation[a] = Some((writes, permuted));
+                own
+            }
+            None => cost(&holder, &held, a, i, &[i], &sample),
+        };
         if cnt < 5 || c / (cnt as f64) < 1.0 {
             continue;
         }
@@ -1162,6 +1232,7 @@ pub(crate) fn refine_fragments_in(
             names[a] = Some(j as u32);
             names[b] = Some(i as u32);
             changed += 2;
+            writes += 1;
             break;
         }
     }
@@ -1179,14 +1250,7 @@ pub(crate) fn refine_fragments_in(
         let Some(&mid) = sample.get(sample.len() / 2) else {
             continue;
         };
-        let mut labels: Vec<usize> = vec![i];
-        labels.extend(
-            near[i]
-                .iter()
-                .map(|x| x.0)
-                .filter(|&j| holder[mid * n + j] != NO_FRAGMENT),
-        );
-        labels.truncate(6);
+        let labels = labels_at(&holder, i, mid);
         let frags: Vec<usize> = labels
             .iter()
             .map(|&j| holder[mid * n + j] as usize)
@@ -1194,7 +1258,10 @@ pub(crate) fn refine_fragments_in(
         if frags.len() < 3 || frags[0] != a {
             continue;
         }
-        let (c, cnt) = cost(&holder, &held, a, i, &labels, &sample);
+        let (c, cnt) = match for_permutation[a] {
+            Some((at, kept)) if at == writes => kept,
+            _ => cost(&holder, &held, a, i, &labels, &sample),
+        };
         if cnt < 5 || c / (cnt as f64) < 1.0 {
             continue;
         }
@@ -1257,6 +1324,7 @@ pub(crate) fn refine_fragments_in(
             names[g] = Some(j as u32);
         }
         changed += k;
+        writes += 1;
     }
     // Names for long fragments left without one.
     for g in 0..nf {
@@ -1706,12 +1774,17 @@ pub fn cross_check_boots(
     let overlaps = |a: usize, b: usize| span[a].0 <= span[b].1 && span[b].0 <= span[a].1;
     let near = model.neighbour_pairs();
     let sample: Vec<usize> = (0..frames).step_by((frames / 80).max(1)).collect();
-    // Mean pair-distance error of a labelling over the sample, and its named observations. The sum is one running
-    // sum over the sample's frames in order; a renaming changes the terms only of the frames that hold a renamed
-    // fragment, so each labelling's terms are kept, frame by frame, with the sum before each frame: a trial
-    // starts from the sum before its first changed frame, and adds the kept terms of every frame it leaves
-    // unchanged, in the same order, so its sum is the full sum to the bit. A trial taken keeps its terms for the
-    // next.
+    // Mean pair-distance error of a labelling over the sample (`named_in` counts its named observations). The
+    // sum is one running sum over the sample's frames in order; a renaming changes the terms only of the frames
+    // that hold a renamed fragment, so each labelling's terms are kept, frame by frame, with the sum before each
+    // frame: a trial starts from the sum before its first changed frame, and adds the kept terms of every frame it
+    // leaves unchanged, in the same order, so its sum is the full sum to the bit. A trial taken keeps its terms for
+    // the next.
+    //
+    // Within a changed frame a renaming moves only a few markers to other points: the terms of a marker's row
+    // (its checks against its neighbours) are the kept ones when neither it nor any of those neighbours is named
+    // on another observation than before, the same distances of the same points. So each frame's rows are kept
+    // too, where each starts among the frame's terms, with the observation each marker was named on.
     #[derive(Default)]
     struct Sums {
         /// The terms, frame after frame, where each sample frame's start, and the running sum before it.
@@ -1719,30 +1792,95 @@ pub fn cross_check_boots(
         start: Vec<usize>,
         before: Vec<f64>,
         total: f64,
+        /// Per sample frame, n + 1 entries: where each marker's row starts among the frame's terms, then their
+        /// count.
+        rows: Vec<u32>,
+        /// Per sample frame, n entries: the observation each marker is named on, `NO_OBS` for none.
+        held: Vec<u32>,
     }
-    /// Adds frame `f`'s terms under `names` to `c`, one by one as the sum takes them, and to `out`.
+    /// No observation, in `Sums::held`.
+    const NO_OBS: u32 = u32::MAX;
+    /// The kept sums of one frame under the labelling renamed: its observation per marker, its rows and terms.
+    struct KeptFrame<'a> {
+        held: &'a [u32],
+        rows: &'a [u32],
+        terms: &'a [f64],
+    }
+    /// Adds frame `f`'s terms under `names` to `c`, one by one as the sum takes them, and to `sums` with the
+    /// frame's rows and observations; a row that `was` (the frame under the labelling renamed) holds unchanged is
+    /// copied from it. `reach[i]`, for at most 64 markers, flags marker i and its neighbours.
+    #[allow(clippy::too_many_arguments)] // one frame's inputs, as the fit passes them
     fn frame_terms(
         obs: &Observations,
         near: &[Vec<(usize, f64, f64)>],
+        reach: &[u64],
         f: usize,
         names: &[Option<u32>],
-        at: &mut [Option<Point3<f64>>],
+        was: Option<KeptFrame>,
         c: &mut f64,
-        out: &mut Vec<f64>,
+        sums: &mut Sums,
     ) {
-        obs.named_in_frame(f, names, at);
+        let n = near.len();
+        let from = sums.held.len();
+        sums.held.resize(from + n, NO_OBS);
+        let held = &mut sums.held[from..];
+        for k in obs.frame(f) {
+            let g = obs.fragment[k];
+            if g != NO_FRAGMENT
+                && let Some(Some(i)) = names.get(g as usize)
+            {
+                held[*i as usize] = k as u32;
+            }
+        }
+        let held = &sums.held[from..];
+        // The markers named on another observation than under the labelling renamed, as bits when they fit.
+        let moved = was.as_ref().map_or(u64::MAX, |w| {
+            if reach.is_empty() {
+                return u64::MAX;
+            }
+            (0..n).fold(0u64, |m, i| m | (u64::from(held[i] != w.held[i]) << i))
+        });
+        let start = sums.terms.len();
         for (i, list) in near.iter().enumerate() {
-            let Some(p) = at[i] else { continue };
+            sums.rows.push((sums.terms.len() - start) as u32);
+            if held[i] == NO_OBS {
+                continue;
+            }
+            if let Some(w) = &was {
+                let same = if reach.is_empty() {
+                    held[i] == w.held[i] && list.iter().all(|&(k, _, _)| held[k] == w.held[k])
+                } else {
+                    reach[i] & moved == 0
+                };
+                if same {
+                    let row = &w.terms[w.rows[i] as usize..w.rows[i + 1] as usize];
+                    for &t in row {
+                        *c += t;
+                    }
+                    sums.terms.extend_from_slice(row);
+                    continue;
+                }
+            }
+            let p = obs.points[held[i] as usize];
             for &(k, mean, tol) in list {
-                if let Some(q) = at[k] {
+                if held[k] != NO_OBS {
+                    let q = obs.points[held[k] as usize];
                     let t = ((p - q).norm() - mean).abs() / tol;
                     *c += t;
-                    out.push(t);
+                    sums.terms.push(t);
                 }
             }
         }
+        sums.rows.push((sums.terms.len() - start) as u32);
     }
-    let mut at = vec![None; n];
+    let reach: Vec<u64> = if n <= 64 {
+        near.iter()
+            .enumerate()
+            .map(|(i, list)| list.iter().fold(1u64 << i, |m, &(k, _, _)| m | (1u64 << k)))
+            .collect()
+    } else {
+        Vec::new()
+    };
     let checks: usize = near.iter().map(Vec::len).sum();
     let (mut kept, mut trial) = (Sums::default(), Sums::default());
     let mut renamed = vec![false; nf];
@@ -1758,7 +1896,7 @@ pub fn cross_check_boots(
                    trial: &mut Sums,
                    names: Option<&[Option<u32>]>,
                    trial_names: &[Option<u32>]|
-     -> (f64, usize) {
+     -> f64 {
         if let Some(names) = names {
             for (r, (a, b)) in renamed.iter_mut().zip(names.iter().zip(trial_names)) {
                 *r = a != b;
@@ -1779,6 +1917,8 @@ pub fn cross_check_boots(
         trial.terms.clear();
         trial.start.clear();
         trial.before.clear();
+        trial.rows.clear();
+        trial.held.clear();
         // A renaming keeps about as many terms as the labelling it renames: room for those at once, rather than
         // a copy of the buffer at every doubling on the way there (the buffers take turns, so each grows).
         // The first fit, from nothing, has at most one term per check per sampled frame.
@@ -1787,6 +1927,8 @@ pub fn cross_check_boots(
         } else {
             sample.len() * checks
         });
+        trial.rows.reserve(sample.len() * (n + 1));
+        trial.held.reserve(sample.len() * n);
         let mut c = 0.0;
         if first > 0 {
             trial
@@ -1794,40 +1936,40 @@ pub fn cross_check_boots(
                 .extend_from_slice(&kept.terms[..kept.start[first]]);
             trial.start.extend_from_slice(&kept.start[..first]);
             trial.before.extend_from_slice(&kept.before[..first]);
+            trial.rows.extend_from_slice(&kept.rows[..first * (n + 1)]);
+            trial.held.extend_from_slice(&kept.held[..first * n]);
             c = kept.before.get(first).copied().unwrap_or(kept.total);
         }
         for (x, &f) in sample.iter().enumerate().skip(first) {
             trial.start.push(trial.terms.len());
             trial.before.push(c);
+            let was = names.map(|_| KeptFrame {
+                held: &kept.held[x * n..(x + 1) * n],
+                rows: &kept.rows[x * (n + 1)..(x + 1) * (n + 1)],
+                terms: &kept.terms[kept.start[x]..kept.start[x + 1]],
+            });
             if names.is_none() || changed(&renamed, f) {
-                frame_terms(
-                    obs,
-                    &near,
-                    f,
-                    trial_names,
-                    &mut at,
-                    &mut c,
-                    &mut trial.terms,
-                );
+                frame_terms(obs, &near, &reach, f, trial_names, was, &mut c, trial);
             } else {
                 let terms = &kept.terms[kept.start[x]..kept.start[x + 1]];
                 for &t in terms {
                     c += t;
                 }
                 trial.terms.extend_from_slice(terms);
+                trial
+                    .rows
+                    .extend_from_slice(&kept.rows[x * (n + 1)..(x + 1) * (n + 1)]);
+                trial.held.extend_from_slice(&kept.held[x * n..(x + 1) * n]);
             }
         }
         trial.start.push(trial.terms.len());
         trial.total = c;
         let cnt = trial.terms.len();
-        (
-            if cnt == 0 {
-                f64::INFINITY
-            } else {
-                c / cnt as f64
-            },
-            named_in(trial_names),
-        )
+        if cnt == 0 {
+            f64::INFINITY
+        } else {
+            c / cnt as f64
+        }
     };
     let top = (0..frames).map(|f| obs.frame(f).len()).max().unwrap_or(0);
     // First every boot, so that each fragment's names can be counted across them.
@@ -1881,7 +2023,7 @@ pub fn cross_check_boots(
     let accepted_boots = booted.len();
     let asked_by = |m: u32, i: u32| renames.iter().find(|e| e.0 == (m, i)).map_or(0, |e| e.1);
     let mut taken = 0;
-    let (mut now, mut named) = fit(&kept, &mut trial, None, names);
+    let (mut now, mut named) = (fit(&kept, &mut trial, None, names), named_in(names));
     std::mem::swap(&mut kept, &mut trial);
     for (f, assignment) in booted {
         let r = obs.frame(f);
@@ -1900,14 +2042,24 @@ pub fn cross_check_boots(
         // given up, when free, else none.
         let rename = |names: &[Option<u32>], change: &[(usize, u32)]| -> Vec<Option<u32>> {
             let mut trial_names = names.to_vec();
+            // The fragments renamed and the names they take, flagged: most fragments are neither, and hold no
+            // name taken, which the scans of the change below would find out one entry at a time.
+            let (mut in_change, mut taken) = (vec![false; nf], vec![false; n]);
             for &(g, i) in change {
                 trial_names[g] = Some(i);
+                in_change[g] = true;
+                if let Some(t) = taken.get_mut(i as usize) {
+                    *t = true;
+                }
             }
             for h in 0..nf {
-                if change.iter().any(|c| c.0 == h) {
+                if in_change[h] {
                     continue;
                 }
                 let Some(m) = names[h] else { continue };
+                if taken.get(m as usize) == Some(&false) {
+                    continue;
+                }
                 let Some(&(g, _)) = change.iter().find(|&&(g, i)| i == m && overlaps(g, h)) else {
                     continue;
                 };
@@ -1919,21 +2071,26 @@ pub fn cross_check_boots(
             trial_names
         };
         let trial_names = rename(names, &change);
-        let (after, named_after) = fit(&kept, &mut trial, Some(names), &trial_names);
-        // Or most boots agree on every renaming (wherever in the trial they saw it), and the fit is no worse.
-        let agreed = change.iter().all(|&(g, i)| {
-            names[g].is_none_or(|m| {
-                let c = asked_by(m, i);
-                c >= 3 && 2 * c > accepted_boots
-            })
-        });
-        let better = after < (1.0 - margin) * now || (agreed && after <= now);
-        if better && 100 * named_after >= 99 * named {
-            names.copy_from_slice(&trial_names);
-            (now, named) = (after, named_after);
-            std::mem::swap(&mut kept, &mut trial);
-            taken += 1;
-            continue;
+        // A renaming that loses more than 1% of the named observations is not taken however it fits: its fit,
+        // which costs a pass over the sample, is made only for one that keeps enough of them.
+        let named_after = named_in(&trial_names);
+        if 100 * named_after >= 99 * named {
+            let after = fit(&kept, &mut trial, Some(names), &trial_names);
+            // Or most boots agree on every renaming (wherever in the trial they saw it), and the fit is no worse.
+            let agreed = change.iter().all(|&(g, i)| {
+                names[g].is_none_or(|m| {
+                    let c = asked_by(m, i);
+                    c >= 3 && 2 * c > accepted_boots
+                })
+            });
+            let better = after < (1.0 - margin) * now || (agreed && after <= now);
+            if better {
+                names.copy_from_slice(&trial_names);
+                (now, named) = (after, named_after);
+                std::mem::swap(&mut kept, &mut trial);
+                taken += 1;
+                continue;
+            }
         }
         // A boot right about one segment and wrong elsewhere (names shifted round a forearm cluster by tracking,
         // a leg the boot itself got wrong): its names for each segment on their own, where it renames two or more.
@@ -1953,8 +2110,12 @@ pub fn cross_check_boots(
                 continue;
             }
             let trial_names = rename(names, &part);
-            let (after, named_after) = fit(&kept, &mut trial, Some(names), &trial_names);
-            if after < (1.0 - SEGMENT_MARGIN) * now && 100 * named_after >= 99 * named {
+            let named_after = named_in(&trial_names);
+            if 100 * named_after < 99 * named {
+                continue;
+            }
+            let after = fit(&kept, &mut trial, Some(names), &trial_names);
+            if after < (1.0 - SEGMENT_MARGIN) * now {
                 names.copy_from_slice(&trial_names);
                 (now, named) = (after, named_after);
                 std::mem::swap(&mut kept, &mut trial);
