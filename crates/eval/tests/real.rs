@@ -215,10 +215,10 @@ fn the_report_lists_the_standing_pairs_the_walk_shows_loose_instead_of_their_vio
 }
 
 /// OpenSim's subject01 stands for their static trial in a T-pose (arms held out) and walks with the arms down, the
-/// shoulders lower by 30-80 mm. Against that template no boot of the walk verifies 60% of its markers: under soma
-/// + yaw on seed 3 none of its 32 tries reached it and nothing was labelled (measured 0.0). With a standing template
-/// the best first boot is taken when it verifies 40%: the legs, pelvis and head are then named, the arms are not
-/// (measured 0.8378; seeds 1-3 0.78-0.88 under every protocol, see the README).
+/// shoulders lower by 30-80 mm. Against that template few boots of the walk verify 60% of its markers: under
+/// soma with a yaw, on seed 3, none of its 32 tries reached it and nothing was labelled (measured 0.0). With a
+/// standing template the best first boot is taken when it verifies 40%: the legs, pelvis and head are then named,
+/// the arms are not (measured 0.8378; seeds 1-3 0.78-0.88 under every protocol, see the README).
 #[test]
 fn a_t_pose_template_still_boots_the_walk() {
     let statik = load(
