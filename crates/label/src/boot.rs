@@ -88,6 +88,13 @@ pub struct BodyModel {
 /// One of [`BodyModel`]'s `grow_pairs`: the other marker, the pair's bounds (lo, hi), their middle and half-width.
 type GrowPair = (usize, f64, f64, f64, f64);
 
+/// How far a rigid pair's distance may stray from its calibrated mean, millimetres: skin moves over bone and a
+/// static pose is not a dynamic one, so 8 mm plus 6 % of the length, plus three standard deviations of the
+/// calibration trial.
+pub fn pair_tolerance(mean_mm: f64, sd_mm: f64) -> f64 {
+    8.0 + 0.06 * mean_mm + 3.0 * sd_mm
+}
+
 /// Markers the global rotation search scores on, at most.
 pub const COARSE_MARKERS: usize = 24;
 
@@ -138,9 +145,7 @@ impl BodyModel {
                     Some(d) => (d.mean_mm, d.sd_mm),
                     None => ((reference[i] - reference[j]).norm(), 0.0),
                 };
-                // Skin moves over bone and a static pose is not a dynamic one: allow 8 mm plus 6 % of the length,
-                // plus three standard deviations of the calibration trial.
-                let tol = 8.0 + 0.06 * mean + 3.0 * sd;
+                let tol = pair_tolerance(mean, sd);
                 pairs_of[i].push(pairs.len());
                 pairs_of[j].push(pairs.len());
                 pairs.push(RigidPair {

@@ -11,7 +11,8 @@
 //!
 //! A wrong name in the first labelling shows as a pair distance that jumps; the calibration's bounds leave out
 //! the extreme 1 % of each pair's distances and its rigidity test is on the standard deviation, so a few wrong
-//! frames neither set a bound nor split a segment.
+//! frames neither set a bound nor split a segment. A name wrong for long is learnt, though, and can come back
+//! longer in the second labelling: [`agreement`] is what decides which of the two labellings is kept.
 
 use std::collections::HashMap;
 
@@ -84,8 +85,7 @@ pub fn refit(standing: &Template, labelled: &Trial, opts: &RefitOptions) -> Opti
 /// How well a labelled trial (columns named with the templates' names; others ignored) agrees with the standing
 /// template where the motion shows markers rigid: over every pair of markers that share a segment of one of the
 /// `refitted` templates (each pair once) and every frame that names both, 1 − 2·min(1, |d − m| / tol) summed,
-/// with m the standing mean and tol the standing tolerance (8 mm + 6 % + 3 sd, as [`crate::boot::BodyModel`]
-/// allows): 1 for a distance right on the standing one, −1 for one at or beyond the tolerance. Graded, not
+/// with m the standing mean and tol the standing tolerance ([`crate::boot::pair_tolerance`]: 8 mm + 6 % + 3 sd): 1 for a distance right on the standing one, −1 for one at or beyond the tolerance. Graded, not
 /// counted: the two markers of a wrist bar, swapped, stay within the tolerance of each other's distances.
 ///
 /// A segment the motion shows rigid keeps the distances it had standing, so a right name adds agreeing pairs
@@ -107,7 +107,7 @@ pub fn agreement(standing: &Template, refitted: &[&Template], labelled: &Trial) 
                             ca.min(cb),
                             ca.max(cb),
                             d.mean_mm,
-                            8.0 + 0.06 * d.mean_mm + 3.0 * d.sd_mm,
+                            crate::boot::pair_tolerance(d.mean_mm, d.sd_mm),
                         ));
                     }
                 }
