@@ -123,13 +123,8 @@ fn static_calibrated_walk_and_turn() {
     }
 }
 
-/// HC002D's static template groups markers by proximity, and one group holds the left thigh and shank markers
-/// around the knee. Labelling the whole walk turned in SO(3) (clean, seed 2), the first labelling boots with that
-/// group rigid, names none of LTHI, LKNE and LTIB3 and swaps LHFB with LTUB for the whole trial: measured 0.9253.
-/// Refitted from that labelling's motion, the template splits thigh from shank, and the second labelling names
-/// every point right: measured 1.0.
-#[test]
-fn a_standing_template_refitted_from_the_walk_names_the_knee() {
+/// HC002D's whole straight walk, labelled against the template of their static trial.
+fn static_walk(protocol: Protocol, rotate: Rotate, seed: u64) -> swarmlabel_eval::Evaluation {
     let statik = load(
         "biomechzoo-mcgill--HC002D__Static__HC002D02.c3d",
         usize::MAX,
@@ -139,16 +134,26 @@ fn a_standing_template_refitted_from_the_walk_names_the_knee() {
         "biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d",
         usize::MAX,
     );
-    let e = run_with(
+    run_with(
         &walk,
         &template,
         CorruptOptions {
-            protocol: Protocol::Clean,
-            rotate: Rotate::So3,
-            seed: 2,
+            protocol,
+            rotate,
+            seed,
             ..Default::default()
         },
-    );
+    )
+}
+
+/// HC002D's static template groups markers by proximity, and one group holds the left thigh and shank markers
+/// around the knee. Labelling the whole walk turned in SO(3) (clean, seed 2), the first labelling boots with that
+/// group rigid, names none of LTHI, LKNE and LTIB3 and swaps LHFB with LTUB for the whole trial: measured 0.9253.
+/// Refitted from that labelling's motion, the template splits thigh from shank, and the second labelling names
+/// every point right: measured 1.0.
+#[test]
+fn a_standing_template_refitted_from_the_walk_names_the_knee() {
+    let e = static_walk(Protocol::Clean, Rotate::So3, 2);
     assert_accuracy(&e, 0.999, "walk");
 }
 
@@ -158,25 +163,7 @@ fn a_standing_template_refitted_from_the_walk_names_the_knee() {
 /// the second is: measured 1.0.
 #[test]
 fn both_labellings_are_judged_on_the_same_pairs() {
-    let statik = load(
-        "biomechzoo-mcgill--HC002D__Static__HC002D02.c3d",
-        usize::MAX,
-    );
-    let template = calibrate(&statik, &CalibrateOptions::default()).unwrap();
-    let walk = load(
-        "biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d",
-        usize::MAX,
-    );
-    let e = run_with(
-        &walk,
-        &template,
-        CorruptOptions {
-            protocol: Protocol::Soma,
-            rotate: Rotate::None,
-            seed: 3,
-            ..Default::default()
-        },
-    );
+    let e = static_walk(Protocol::Soma, Rotate::None, 3);
     assert_accuracy(&e, 0.999, "walk");
 }
 

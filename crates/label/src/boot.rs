@@ -1499,6 +1499,9 @@ fn widest_axis<'a>(points: impl Iterator<Item = &'a Point3<f64>> + Clone) -> (us
     (axis, ranges[axis])
 }
 
+/// [`SortedCloud`]'s key, x, y, z and index columns, all of one length.
+type Columns<'a> = (&'a [f64], &'a [f64], &'a [f64], &'a [f64], &'a [usize]);
+
 /// Points sorted along the axis they spread most on, for the ICP's nearest-point queries, which only ask for the
 /// nearest point within a cut-off: the points within it lie in the run of the sorted order whose coordinate on
 /// that axis is within the cut-off of the query's, found by bisection, and only that run (a fifth of the body
@@ -1586,6 +1589,20 @@ impl SortedCloud {
         k
     }
 
+    /// The key, coordinate and index columns cut to one length, so that one bound serves every look-up of a walk
+    /// over them. Inlined so that the caller sees the equal lengths: called, the walks took 2% more instructions.
+    #[inline(always)]
+    fn columns(&self) -> Columns<'_> {
+        let len = self.key.len();
+        (
+            &self.key[..len],
+            &self.x[..len],
+            &self.y[..len],
+            &self.z[..len],
+            &self.index[..len],
+        )
+    }
+
     /// The nearest point to `q` (its input index, the first of equals, and its squared distance) when it is
     /// nearer than `cut`, else `None`: exactly what a full scan finds whenever that is nearer than `cut`. A point
     /// left out has an offset on the axis, computed as the distance computes it, of at least `cut`, so its
@@ -1599,15 +1616,8 @@ impl SortedCloud {
         let qa = q[self.axis];
         let from = self.run_start(qa, cut);
         let (mut best, mut at) = (f64::INFINITY, usize::MAX);
-        // The columns cut to one length, so that one bound serves every look-up of the walk.
-        let len = self.key.len();
-        let (key, x, y, z, index) = (
-            &self.key[..len],
-            &self.x[..len],
-            &self.y[..len],
-            &self.z[..len],
-            &self.index[..len],
-        );
+        let (key, x, y, z, index) = self.columns();
+        let len = key.len();
         for k in from..len {
             if !(key[k] - qa < cut) {
                 break;
@@ -1632,15 +1642,8 @@ impl SortedCloud {
         let qa = q[self.axis];
         let from = self.run_start(qa, cut);
         let mut best = f64::INFINITY;
-        // The columns cut to one length, so that one bound serves every look-up of the walk.
-        let len = self.key.len();
-        let (key, x, y, z, index) = (
-            &self.key[..len],
-            &self.x[..len],
-            &self.y[..len],
-            &self.z[..len],
-            &self.index[..len],
-        );
+        let (key, x, y, z, index) = self.columns();
+        let len = key.len();
         // The keys ascend, so `a - qa < cut` holds up to a point and no further: the run ends at the first that
         // fails it, where the bisection for its end would put it.
         for k in from..len {
