@@ -540,8 +540,7 @@ pub fn label(trial: &Trial, template: &Template, options: &AutoOptions) -> (Tria
     // and groups the thigh with the shank, and would report every step of a walk as out of tolerance.
     let made = made_with.as_ref().unwrap_or(&model);
     let checked = checked_with.as_ref().unwrap_or(made);
-    let mut report = crate::report::build(checked, &out, &labelling);
-    report.loose_pairs = crate::report::loose_pairs(made, checked);
+    let report = crate::report::build(made, checked, &out, &labelling);
     (out, report)
 }
 

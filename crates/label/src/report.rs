@@ -92,8 +92,12 @@ pub struct Report {
     pub frames_per_second: f64,
 }
 
-/// Builds the report of a labelling; `out` is the output trial (template markers first).
-pub fn build(model: &BodyModel, out: &Trial, labelling: &Labelling) -> Report {
+/// Builds the report of a labelling; `out` is the output trial (template markers first). `made` is the model the
+/// labelling was made with and `checked` the one its names were last checked against (`made` without the pairs
+/// the trial showed loose, or `made` itself): the segment checks and the confidence are `checked`'s, and the pairs
+/// it left out are [`Report::loose_pairs`].
+pub fn build(made: &BodyModel, checked: &BodyModel, out: &Trial, labelling: &Labelling) -> Report {
+    let model = checked;
     let (frames, n) = (out.frames(), model.len());
     let mut per_marker = Vec::with_capacity(n);
     let mut labelled_cells = 0usize;
@@ -197,7 +201,7 @@ pub fn build(model: &BodyModel, out: &Trial, labelling: &Labelling) -> Report {
         suspected_swaps: labelling.swaps.clone(),
         relabelled: labelling.relabelled.clone(),
         segment_violations,
-        loose_pairs: Vec::new(),
+        loose_pairs: loose_pairs(made, checked),
         per_marker,
         mean_confidence,
         confidence,
@@ -339,7 +343,7 @@ impl Report {
 }
 
 /// The rigid pairs of `made` that `checked` left out, by name (see [`Report::loose_pairs`]).
-pub fn loose_pairs(made: &BodyModel, checked: &BodyModel) -> Vec<Vec<String>> {
+fn loose_pairs(made: &BodyModel, checked: &BodyModel) -> Vec<Vec<String>> {
     made.pairs
         .iter()
         .filter(|p| !checked.pairs.iter().any(|q| (q.a, q.b) == (p.a, p.b)))
