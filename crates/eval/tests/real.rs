@@ -89,14 +89,47 @@ fn self_calibrated_whole_with(name: &str, options: CorruptOptions) -> swarmlabel
     run_with(&t, &template, options)
 }
 
+/// The template calibrated from the whole of trial `name`.
+fn template_of(name: &str) -> Template {
+    calibrate(&load(name, usize::MAX), &CalibrateOptions::default()).unwrap()
+}
+
+const HC002D_STATIC: &str = "biomechzoo-mcgill--HC002D__Static__HC002D02.c3d";
+
+/// The whole of trial `name`, labelled against the template of the static trial `statik`.
+fn static_calibrated(
+    statik: &str,
+    name: &str,
+    protocol: Protocol,
+    rotate: Rotate,
+    seed: u64,
+) -> swarmlabel_eval::Evaluation {
+    run_with(
+        &load(name, usize::MAX),
+        &template_of(statik),
+        CorruptOptions {
+            protocol,
+            rotate,
+            seed,
+            ..Default::default()
+        },
+    )
+}
+
+/// HC002D's whole straight walk, labelled against the template of their static trial.
+fn static_walk(protocol: Protocol, rotate: Rotate, seed: u64) -> swarmlabel_eval::Evaluation {
+    static_calibrated(
+        HC002D_STATIC,
+        "biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d",
+        protocol,
+        rotate,
+        seed,
+    )
+}
+
 #[test]
 fn static_calibrated_walk_and_turn() {
-    let statik = mocap_io::load(&fixtures::trial(
-        "biomechzoo-mcgill--HC002D__Static__HC002D02.c3d",
-    ))
-    .unwrap()
-    .trial;
-    let template = calibrate(&statik, &CalibrateOptions::default()).unwrap();
+    let template = template_of(HC002D_STATIC);
     // (trial, protocol, rotation, accuracy floor): measured values in the comments.
     for (name, protocol, rotate, floor) in [
         // Measured 1.000 and 0.896 (0.970 and 0.880 before the orientation checks undid a LASI/RASI mirror): a
@@ -121,29 +154,6 @@ fn static_calibrated_walk_and_turn() {
         let e = run(&t, &template, protocol, rotate);
         assert_accuracy(&e, floor, name);
     }
-}
-
-/// HC002D's whole straight walk, labelled against the template of their static trial.
-fn static_walk(protocol: Protocol, rotate: Rotate, seed: u64) -> swarmlabel_eval::Evaluation {
-    let statik = load(
-        "biomechzoo-mcgill--HC002D__Static__HC002D02.c3d",
-        usize::MAX,
-    );
-    let template = calibrate(&statik, &CalibrateOptions::default()).unwrap();
-    let walk = load(
-        "biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d",
-        usize::MAX,
-    );
-    run_with(
-        &walk,
-        &template,
-        CorruptOptions {
-            protocol,
-            rotate,
-            seed,
-            ..Default::default()
-        },
-    )
 }
 
 /// HC002D's static template groups markers by proximity, and one group holds the left thigh and shank markers
@@ -172,11 +182,7 @@ fn both_labellings_are_judged_on_the_same_pairs() {
 /// no longer lists it as out of tolerance in all 255 frames, as it did.
 #[test]
 fn the_report_lists_the_standing_pairs_the_walk_shows_loose_instead_of_their_violations() {
-    let statik = load(
-        "biomechzoo-mcgill--HC002D__Static__HC002D02.c3d",
-        usize::MAX,
-    );
-    let template = calibrate(&statik, &CalibrateOptions::default()).unwrap();
+    let template = template_of(HC002D_STATIC);
     let walk = load(
         "biomechzoo-mcgill--HC002D__Straight__HC002D06.c3d",
         usize::MAX,
@@ -208,24 +214,12 @@ fn the_report_lists_the_standing_pairs_the_walk_shows_loose_instead_of_their_vio
 /// the arms are not (measured 0.8378; seeds 1-3 0.78-0.88 under every protocol, see the README).
 #[test]
 fn a_t_pose_template_still_boots_the_walk() {
-    let statik = load(
+    let e = static_calibrated(
         "opensim-models--Pipelines__Gait2392_Simbody__subject01_static.trc",
-        usize::MAX,
-    );
-    let template = calibrate(&statik, &CalibrateOptions::default()).unwrap();
-    let walk = load(
         "opensim-models--Pipelines__Gait2392_Simbody__subject01_walk1.trc",
-        usize::MAX,
-    );
-    let e = run_with(
-        &walk,
-        &template,
-        CorruptOptions {
-            protocol: Protocol::Soma,
-            rotate: Rotate::Yaw,
-            seed: 3,
-            ..Default::default()
-        },
+        Protocol::Soma,
+        Rotate::Yaw,
+        3,
     );
     assert_accuracy(&e, 0.75, "walk");
 }
@@ -238,11 +232,7 @@ fn a_t_pose_template_still_boots_the_walk() {
 /// LD1M, is read as LD1M, as `eval --rename` does.)
 #[test]
 fn a_static_templates_markers_the_motion_trial_lacks_are_not_given_to_ghosts() {
-    let statik = load(
-        "biomechzoo-mcgill--HC002D__Static__HC002D02.c3d",
-        usize::MAX,
-    );
-    let template = calibrate(&statik, &CalibrateOptions::default()).unwrap();
+    let template = template_of(HC002D_STATIC);
     let mut turn = load("biomechzoo-mcgill--HC002D__Turn__HC002D25.c3d", usize::MAX);
     for l in turn.labels.iter_mut() {
         if let Some(side) = l.strip_suffix("D1M0") {

@@ -751,15 +751,9 @@ mod tests {
 
     #[test]
     fn a_static_trial_falls_back_to_proximity_groups() {
-        let opts = crate::synthetic::TurningOptions {
-            frames: 50,
-            turn_deg: 0.0,
-            swing_deg: 0.0,
-            path_radius_mm: 0.0,
-            occlusion: 0.0,
-            ..Default::default()
-        };
-        let trial = crate::synthetic::labelled_turning_figure(&opts);
+        let trial = crate::synthetic::labelled_turning_figure(
+            &crate::synthetic::TurningOptions::standing(50),
+        );
         let c = calibrate_with_report(&trial, &CalibrateOptions::default()).unwrap();
         assert_eq!(c.segments_from, SegmentSource::Proximity);
         // Every group fits in the proximity diameter of the reference pose.

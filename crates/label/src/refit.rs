@@ -135,14 +135,7 @@ mod tests {
     use crate::synthetic::{TurningOptions, labelled_turning_figure};
 
     fn standing() -> Trial {
-        labelled_turning_figure(&TurningOptions {
-            frames: 50,
-            turn_deg: 0.0,
-            swing_deg: 0.0,
-            path_radius_mm: 0.0,
-            occlusion: 0.0,
-            ..Default::default()
-        })
+        labelled_turning_figure(&TurningOptions::standing(50))
     }
 
     #[test]

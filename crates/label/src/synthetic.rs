@@ -59,6 +59,21 @@ impl Default for TurningOptions {
     }
 }
 
+impl TurningOptions {
+    /// The figure standing still for `frames` frames: no turn, no walk, no swing, nothing occluded (a static
+    /// calibration trial).
+    pub fn standing(frames: usize) -> TurningOptions {
+        TurningOptions {
+            frames,
+            turn_deg: 0.0,
+            swing_deg: 0.0,
+            path_radius_mm: 0.0,
+            occlusion: 0.0,
+            ..Default::default()
+        }
+    }
+}
+
 /// Which template marker each column of an unlabelled trial holds, frame by frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Truth {
