@@ -60,7 +60,7 @@ fn main() {
         },
         ..AutoOptions::default()
     };
-    // DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check,refit switches those passes off, to see what
+    // DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check,refit,pose_free switches those passes off, to see what
     // they change.
     let off = std::env::var("DIAG_OFF").unwrap_or_default();
     let options = AutoOptions {
@@ -69,6 +69,7 @@ fn main() {
         consistency: options.consistency.filter(|_| !off.contains("consistency")),
         loose_pairs: options.loose_pairs.filter(|_| !off.contains("loose_pairs")),
         refit: options.refit.filter(|_| !off.contains("refit")),
+        pose_free: options.pose_free.filter(|_| !off.contains("pose_free")),
         cross_boots: if off.contains("cross_check") {
             0
         } else {

@@ -210,18 +210,24 @@ fn the_report_lists_the_standing_pairs_the_walk_shows_loose_instead_of_their_vio
 /// OpenSim's subject01 stands for their static trial in a T-pose (arms held out) and walks with the arms down, the
 /// shoulders lower by 30-80 mm. Against that template few boots of the walk verify 60% of its markers: under
 /// soma with a yaw, on seed 3, none of its 32 tries reached it and nothing was labelled (measured 0.0). With a
-/// standing template the best first boot is taken when it verifies 40%: the legs, pelvis and head are then named,
-/// the arms are not (measured 0.8378; seeds 1-3 0.78-0.88 under every protocol, see the README).
+/// standing template the best first boot is taken when it verifies 40%: the legs, pelvis and head were then
+/// named, the arms not (0.8378). The arms are now named by the distances the walk shows rigid on them
+/// ([`label::pose_free`]): measured 0.9537, and 1.0 under clean + so3 (was 0.8130).
 #[test]
-fn a_t_pose_template_still_boots_the_walk() {
-    let e = static_calibrated(
-        "opensim-models--Pipelines__Gait2392_Simbody__subject01_static.trc",
-        "opensim-models--Pipelines__Gait2392_Simbody__subject01_walk1.trc",
-        Protocol::Soma,
-        Rotate::Yaw,
-        3,
-    );
-    assert_accuracy(&e, 0.75, "walk");
+fn a_t_pose_template_names_the_hanging_arms_of_the_walk() {
+    for (protocol, rotate, seed, floor) in [
+        (Protocol::Soma, Rotate::Yaw, 3, 0.94),
+        (Protocol::Clean, Rotate::So3, 1, 0.999),
+    ] {
+        let e = static_calibrated(
+            "opensim-models--Pipelines__Gait2392_Simbody__subject01_static.trc",
+            "opensim-models--Pipelines__Gait2392_Simbody__subject01_walk1.trc",
+            protocol,
+            rotate,
+            seed,
+        );
+        assert_accuracy(&e, floor, "walk");
+    }
 }
 
 /// A template from a static trial has markers taken off before the motion trials (HC002D's static has 15 the turn

@@ -87,6 +87,10 @@ pub struct AutoOptions {
     /// Dropping the template's rigid pairs that the voted names show to be loose in this trial, for the passes
     /// after the vote ([`crate::loose_pairs`]); `None` keeps them all.
     pub loose_pairs: Option<crate::loose_pairs::LoosePairOptions>,
+    /// With a standing template: names for the markers it holds in another pose, from the distances the trial
+    /// shows rigid ([`crate::pose_free`]); `None` turns it off. Templates from motion do without: on S09 with
+    /// the PronetoRun template it named head and forearm fragments that broke their segments' distances.
+    pub pose_free: Option<crate::pose_free::PoseFreeOptions>,
     /// A standing template's segments and pair statistics refitted from the trial it has labelled, which is
     /// then labelled again with them ([`crate::refit`]); `None` labels once.
     pub refit: Option<crate::refit::RefitOptions>,
@@ -110,6 +114,7 @@ impl Default for AutoOptions {
             sporadic: Some(crate::sporadic::SporadicOptions::default()),
             swap_chains: Some(crate::swap_chains::SwapChainOptions::default()),
             loose_pairs: Some(crate::loose_pairs::LoosePairOptions::default()),
+            pose_free: Some(crate::pose_free::PoseFreeOptions::default()),
             refit: Some(crate::refit::RefitOptions::default()),
         }
     }
@@ -198,7 +203,7 @@ fn assign_refitting(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> 
         checked_with,
     };
     let started = Instant::now();
-    let (first, first_checked) = assign_once(trial, model, options);
+    let (first, first_checked) = assign_once(trial, model, !model.dynamic, options);
     // A template from motion already knows which markers move together, and with no boot there is nothing to
     // learn from.
     let Some(ro) = options.refit.as_ref().filter(|_| !model.dynamic) else {
@@ -215,7 +220,7 @@ fn assign_refitting(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> 
     // The refitted statistics come from motion (`refit` gives none otherwise). The markers the first labelling
     // never named keep their standing statistics, which can pull the median range under `dynamic`'s threshold.
     refitted.dynamic = true;
-    let (second, second_checked) = assign_once(trial, &refitted, options);
+    let (second, second_checked) = assign_once(trial, &refitted, true, options);
     let renamed = build_output(trial, &refitted, &second);
     // Both labellings judged on the same checks: every pair that either labelling's own motion shows rigid.
     let again = crate::refit::refit(&model.template, &renamed, ro);
@@ -252,10 +257,13 @@ fn assign_refitting(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> 
 }
 
 /// One labelling of the trial with `model`, and `model` without the rigid pairs this trial showed loose, when
-/// some were ([`crate::loose_pairs`]): the pairs the passes after the vote checked.
+/// some were ([`crate::loose_pairs`]): the pairs the passes after the vote checked. `standing`: the model's
+/// reference pose is one standing pose (a static trial's template, or one refitted from it), which the trial's
+/// poses may be far from ([`crate::pose_free`]).
 fn assign_once(
     trial: &Trial,
     model: &BodyModel,
+    standing: bool,
     options: &AutoOptions,
 ) -> (Labelling, Option<BodyModel>) {
     let started = Instant::now();
@@ -404,6 +412,22 @@ fn assign_once(
             &mut frag_names,
             &options.leftovers,
         );
+        // Markers a standing template holds in another pose, then names continuing the fragments they were given;
+        // again after the local search, which judges them by the template's pose and can withdraw them.
+        let pose_free = |frag_names: &mut Vec<Option<u32>>| {
+            if let Some(po) = options.pose_free.as_ref().filter(|_| standing)
+                && crate::pose_free::name_unseen(model, &obs, &frag_obs, frag_names, po) > 0
+            {
+                crate::tracking::name_leftovers_in(
+                    model,
+                    &obs,
+                    &frag_obs,
+                    frag_names,
+                    &options.leftovers,
+                );
+            }
+        };
+        pose_free(&mut frag_names);
         // Knots the passes above leave (a wrong name blocking the right fragment), then names for what they free.
         if let Some(co) = &options.consistency
             && crate::consistency::improve_in(model, &obs, &frag_obs, &mut frag_names, co) > 0
@@ -416,6 +440,7 @@ fn assign_once(
                 &options.leftovers,
             );
         }
+        pose_free(&mut frag_names);
         if let Some(sc) = &options.swap_chains {
             crate::swap_chains::swap_chains_in(model, &obs, &frag_obs, &mut frag_names, sc);
         }

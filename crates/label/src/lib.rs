@@ -27,6 +27,7 @@ pub mod experiment;
 pub mod linking;
 pub mod loose_pairs;
 pub mod paper;
+pub mod pose_free;
 pub mod refit;
 pub mod registration;
 pub mod report;
