@@ -11,7 +11,9 @@
 //! 4. Whole fragments are checked against the template's pair distances and repaired: swaps, independent boots
 //!    spread over the trial, names for fragments left over, and a local search over the whole trial
 //!    ([`crate::consistency`]), then two names swapped along chains of fragments ([`crate::swap_chains`]);
-//!    names the trial shows only in a few short fragments are withdrawn ([`crate::sporadic`]).
+//!    names the trial shows only in a few short fragments are withdrawn ([`crate::sporadic`]). With a standing
+//!    template, markers it holds in another pose are named by the distances the trial shows rigid
+//!    ([`crate::pose_free`]).
 //! 5. The output has the template's markers in order, then every point left unlabelled in extra trajectories.
 //!
 //! ```
