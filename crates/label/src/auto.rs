@@ -416,9 +416,16 @@ fn assign_once(
         );
         // Markers a standing template holds in another pose, then names continuing the fragments they were given;
         // again after the local search, which judges them by the template's pose and can withdraw them.
-        let pose_free = |frag_names: &mut Vec<Option<u32>>| {
+        let pose_free = |frag_names: &mut Vec<Option<u32>>, before_search: bool| {
             if let Some(po) = options.pose_free.as_ref().filter(|_| standing)
-                && crate::pose_free::name_unseen(model, &obs, &frag_obs, frag_names, po) > 0
+                && crate::pose_free::name_unseen(
+                    model,
+                    &obs,
+                    &frag_obs,
+                    frag_names,
+                    before_search,
+                    po,
+                ) > 0
             {
                 crate::tracking::name_leftovers_in(
                     model,
@@ -429,7 +436,7 @@ fn assign_once(
                 );
             }
         };
-        pose_free(&mut frag_names);
+        pose_free(&mut frag_names, true);
         // Knots the passes above leave (a wrong name blocking the right fragment), then names for what they free.
         if let Some(co) = &options.consistency
             && crate::consistency::improve_in(model, &obs, &frag_obs, &mut frag_names, co) > 0
@@ -442,7 +449,7 @@ fn assign_once(
                 &options.leftovers,
             );
         }
-        pose_free(&mut frag_names);
+        pose_free(&mut frag_names, false);
         if let Some(sc) = &options.swap_chains {
             crate::swap_chains::swap_chains_in(model, &obs, &frag_obs, &mut frag_names, sc);
         }

@@ -53,6 +53,11 @@ pub struct PoseFreeOptions {
     /// where a knee marker would be.
     pub loose_mm: f64,
     pub loose_share: f64,
+    /// Before the local search ([`crate::consistency`]), a name is given only to a fragment at least this far
+    /// (millimetres) from the name's template position in the body's frame: nearer, the template's pose holds,
+    /// and the passes that work from it name the fragment better (HC002D's static on its walk: a thigh's three
+    /// markers, which the local search names right, were given the names of a knee wand and of each other).
+    pub before_search_far_mm: f64,
 }
 
 impl Default for PoseFreeOptions {
@@ -73,6 +78,7 @@ impl Default for PoseFreeOptions {
             majority: 0.6,
             loose_mm: 20.0,
             loose_share: 0.25,
+            before_search_far_mm: 150.0,
         }
     }
 }
@@ -98,12 +104,14 @@ fn spread<T: Copy>(v: &[T], samples: usize) -> impl Iterator<Item = T> + '_ {
 
 /// Names unnamed fragments (`names`, indexed by fragment; `frag_obs` each fragment's observations) as markers the
 /// labelling held in fewer than `unseen_share` of the frames, by the distances the trial shows rigid (see the
-/// module's text). Returns how many fragments got a name.
+/// module's text); `before_search`: called before the local search (see `before_search_far_mm`). Returns how many
+/// fragments got a name.
 pub fn name_unseen(
     model: &BodyModel,
     obs: &Observations,
     frag_obs: &[Vec<(usize, usize)>],
     names: &mut [Option<u32>],
+    before_search: bool,
     opts: &PoseFreeOptions,
 ) -> usize {
     let n = model.len();
@@ -231,6 +239,9 @@ pub fn name_unseen(
             let nearest = away.iter().copied().fold(f64::INFINITY, f64::min);
             for x in 0..u {
                 unary[c * u + x] -= (away[x] - nearest) / opts.position_mm;
+                if before_search && away[x] < opts.before_search_far_mm {
+                    unary[c * u + x] = f64::NEG_INFINITY;
+                }
             }
         }
     }
@@ -659,6 +670,7 @@ mod tests {
             &obs,
             &frag_obs,
             &mut names,
+            true,
             &PoseFreeOptions::default(),
         );
         walk.labels
