@@ -11,6 +11,9 @@
 //! At frames spread over the trial, the unnamed fragments in view are grouped into clusters of fragments rigid
 //! to each other, and each cluster is given the names, among the markers the labelling has hardly named, that
 //! best fit its rigid distances ([`name_unseen`]). A fragment takes the name most of its frames gave it.
+//!
+//! Only with a standing template ([`crate::auto`]): with S09's template from its PronetoRun trial, a template
+//! from motion, it named head and forearm fragments whose segments' distances then broke for a thousand frames.
 
 use nalgebra::{Isometry3, Point3};
 
@@ -133,7 +136,7 @@ pub fn name_unseen(
         .filter(|&i| (held[i] as f64) < opts.unseen_share * frames as f64)
         .collect();
     let cands: Vec<usize> = (0..names.len())
-        .filter(|&g| names[g].is_none() && frag_obs[g].len() >= opts.min_frames)
+        .filter(|&g| names[g].is_none() && frag_obs[g].len() >= opts.min_frames.max(1))
         .collect();
     if unseen.is_empty() || cands.is_empty() {
         return 0;
