@@ -20,7 +20,9 @@ use nalgebra::{Isometry3, Point3};
 use crate::boot::{BodyModel, kabsch};
 use crate::tracking::Observations;
 
-/// Options of [`name_unseen`].
+/// Options of [`name_unseen`]. The defaults are first choices from the distances of subject01's arms (rigid
+/// ranges 2–9 mm, bone lengths within 7 mm of the static's), checked on subject01's walk and HC002D's static
+/// (seeds 1–5, every protocol), not tuned by a sweep.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PoseFreeOptions {
     /// A marker held in fewer than this share of the trial's frames is looked for.
