@@ -68,6 +68,9 @@ pub struct BodyModel {
     /// Each grid rotation applied to each `coarse` marker's offset from `centre`, rotation-major: the same
     /// 600 × 24 products for every boot, so they are made once here.
     grid_coarse: Vec<Vector3<f64>>,
+    /// Each of `grid_coarse`'s offsets in cells of [`COARSE_SIDE`], rounded down on each axis: the cell of a
+    /// query of the coarse search relative to the frame's centre (see [`CoarseCloud`]).
+    grid_cells: Vec<[i32; 3]>,
     /// The markers the global search scores rotations on: up to [`COARSE_MARKERS`], spread over the body
     /// (farthest-point order from the marker farthest from the centre).
     coarse: Vec<usize>,
@@ -97,6 +100,14 @@ pub fn pair_tolerance(mean_mm: f64, sd_mm: f64) -> f64 {
 
 /// Markers the global rotation search scores on, at most.
 pub const COARSE_MARKERS: usize = 24;
+
+/// The cap of the coarse search's nearest distances, millimetres (see [`boot`]).
+const COARSE_CAP: f64 = 120.0;
+/// The side of [`CoarseCloud`]'s cells, millimetres: the cap, so that a point is listed in the cells of a block of
+/// three or four a side about it. Smaller cells list fewer points each but each point in many more cells, whose
+/// making cost more than the shorter scans saved (half the cap took 3% more of a 42-marker trial than the cap,
+/// 0.75 and 1.5 caps 0.2% and 1.2% more).
+const COARSE_SIDE: f64 = COARSE_CAP;
 
 /// Neighbours added to a marker's group when its segment is small or unknown.
 const GROUP_MIN: usize = 4;
@@ -162,6 +173,10 @@ impl BodyModel {
         for r in &grid {
             grid_coarse.extend(coarse.iter().map(|&i| r * (reference[i] - centre)));
         }
+        let grid_cells = grid_coarse
+            .iter()
+            .map(|v| [0, 1, 2].map(|c| (v[c] / COARSE_SIDE).floor() as i32))
+            .collect();
         let mut segment_of = vec![None; n];
         let mut segments: Vec<Vec<usize>> = Vec::new();
         for s in &template.segments {
@@ -236,6 +251,7 @@ impl BodyModel {
             spread,
             grid,
             grid_coarse,
+            grid_cells,
             coarse,
             dynamic,
             grow_pairs,
@@ -399,22 +415,23 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     // Coarse score: capped squared nearest distance, so that limbs in another pose and missing markers cost a
     // bounded amount instead of dominating; over a spread subset of the markers, which ranks the grid's
     // rotations as well as all of them do at a fraction of the cost.
-    let cap = 120.0f64;
-    let coarse_cloud = CoarseCloud::new(points, cap);
+    let coarse_cloud = CoarseCloud::new(points, &data_centre, COARSE_CAP);
     // Only the best rotations matter (the candidates are picked from the top of the ranking), so a rotation
     // whose partial sum already exceeds the worst of the best KEEP found so far is dropped early: the sum only
     // grows.
     const KEEP: usize = 64;
     let mut scored: Vec<(f64, usize)> = Vec::with_capacity(KEEP + 1);
     let mut limit = f64::INFINITY;
-    for (k, rotated) in model
+    let per = model.coarse.len().max(1);
+    for (k, (rotated, cells)) in model
         .grid_coarse
-        .chunks_exact(model.coarse.len().max(1))
+        .chunks_exact(per)
+        .zip(model.grid_cells.chunks_exact(per))
         .enumerate()
     {
         let mut s = 0.0;
-        for rq in rotated {
-            s += coarse_cloud.nearest2_capped(&(data_centre + rq));
+        for (rq, &cell) in rotated.iter().zip(cells) {
+            s += coarse_cloud.nearest2_capped(&data_centre, rq, cell);
             if s > limit {
                 break;
             }
@@ -1476,11 +1493,8 @@ pub fn median_point(points: &[Point3<f64>]) -> Option<Point3<f64>> {
     Some(Point3::from(c))
 }
 
-/// Lanes of [`CoarseCloud::nearest2`]'s single-precision running minima.
-const LANES32: usize = 8;
-
 /// The axis (0, 1 or 2) the points spread most on, the last of equals, and their least and greatest coordinate on
-/// it; coordinates that are NaN are passed over. What [`SortedCloud`] and [`CoarseCloud`] cut their points along.
+/// it; coordinates that are NaN are passed over. What [`SortedCloud`] cuts its points along.
 fn widest_axis<'a>(points: impl Iterator<Item = &'a Point3<f64>> + Clone) -> (usize, (f64, f64)) {
     let range = |c: usize| {
         points
@@ -1662,155 +1676,175 @@ impl SortedCloud {
 }
 
 /// A frame's points in single precision, for the boot's coarse search: it ranks rotations on distances capped
-/// at `cap` (120 mm), for which single precision (coordinates to a micrometre at 10 m) is plenty and fits twice as
-/// many lanes as double precision; the ICP's nearest point stays in double precision.
+/// at the cap (120 mm), for which single precision (coordinates to a micrometre at 10 m) is plenty; the ICP's
+/// nearest point stays in double precision.
 ///
-/// The points are sorted into slabs along the axis they spread most on, each slab a little wider than the cap,
-/// so a query scans only its own slab and the two beside it: the few points within the cap of it are all there,
-/// and a point any farther off along that axis has a squared distance over the cap's in single precision too,
-/// whose capped value is the cap either way. The capped distance is therefore the full scan's to the bit; the
-/// scan over every point for each of 24 markers under 600 rotations was the largest part of a boot.
+/// The points are listed in the cells of a grid of cubes about the frame's centre: a cell lists every point within
+/// the cap (and a margin for rounding) of its cube, so a query scans only its own cell's few points, and a query
+/// in a cell listing none, or outside the grid, is answered with the cap at once. A point not listed in the query's
+/// cell is farther than the cap from it, and its squared distance, in single precision too, at least the cap's,
+/// whose capped value is the cap either way; the least of the others is the same whatever order they are met in
+/// (a NaN distance is never the least, and a NaN query finds none). So the capped distance is the full scan's to
+/// the bit. The scan over every point for each of 24 markers under 600 rotations was the largest part of a boot,
+/// and slabs cut along one axis still scanned a dozen points for most queries; a cell lists a few.
+///
+/// A query's cell comes with it: the model's offsets of the search's rotated markers from the centre are the
+/// same for every boot, and so is the cell each falls in, rounded down on each axis ([`BodyModel`]'s
+/// `grid_cells`); the grid is laid out from the frame's centre in whole cells, so a query is in that cell (up to
+/// the rounding of the sum, which the margin covers) and no coordinate of it is converted per query.
 struct CoarseCloud {
-    x: Vec<f32>,
-    y: Vec<f32>,
-    z: Vec<f32>,
-    /// The axis the slabs cut (0, 1 or 2), the start of the first slab on it, and the slabs' width.
-    axis: usize,
-    origin: f64,
-    width: f64,
-    /// For each slab index plus one that a query can take, the run of sorted points it scans (from the start of
-    /// the first of [`scanned_slabs`] to the end of the last), worked out once here rather than per query.
-    /// With each run, the box around its points, as (least, greatest) single-precision coordinate per axis (see
-    /// `nearest2_capped`); the two read in one look-up.
-    runs: Vec<(usize, usize, SlabBox)>,
-    /// The number of slabs plus one, as a float: the bound a query's slab position must stay under.
-    past_last: f64,
+    /// Cells are `2^shift` of the model's cells a side (more than one only for a very wide spread, a far ghost),
+    /// and the grid's first cell on each axis and its count of cells there.
+    shift: u32,
+    first: [i32; 3],
+    dims: [u32; 3],
+    /// Cell (a, b, c) is `start[a * stride[0] + b * stride[1] + c]`, and lists `points[start[e]..start[e + 1]]`.
+    stride: [usize; 2],
+    start: Vec<u32>,
+    points: Vec<[f32; 3]>,
     cap2: f32,
 }
 
-/// The (least, greatest) single-precision coordinate on each axis of the points a [`CoarseCloud`] query scans.
-type SlabBox = [(f32, f32); 3];
-
-/// The first and last of `slabs` slabs a [`CoarseCloud`] query scans, for its slab's index plus one `s` (0 for a
-/// query just before the first slab): its own slab and the two beside it, as far as they exist. The query and the
-/// boxes made for it must agree on these.
-fn scanned_slabs(s: usize, slabs: usize) -> (usize, usize) {
-    (s.saturating_sub(2), s.min(slabs - 1))
-}
-
-/// Slabs at most, whatever the spread of the points (a far ghost widens them instead).
-const MAX_SLABS: usize = 4096;
+/// The grid's cells at most, whatever the spread of the points (a far ghost widens the cells instead).
+const MAX_CELLS: usize = 1 << 15;
 
 impl CoarseCloud {
-    fn new(points: &[Point3<f64>], cap: f64) -> CoarseCloud {
-        let (axis, (lo, hi)) = widest_axis(points.iter());
-        let (origin, span) = if lo.is_finite() && hi.is_finite() {
-            (lo, hi - lo)
-        } else {
-            (0.0, 0.0)
-        };
-        // A margin over the cap, so that rounding in the slab arithmetic can never put a point within the cap two
-        // slabs away (a millimetre, against errors of a micrometre at 10 m).
-        let width = (cap + 1.0).max(span / MAX_SLABS as f64);
-        let slabs = ((span / width) as usize + 1).min(MAX_SLABS + 1);
-        let slab_of = |v: f64| (((v - origin) / width) as usize).min(slabs - 1);
-        let mut order: Vec<usize> = (0..points.len()).collect();
-        order.sort_by_key(|&j| slab_of(points[j][axis]));
-        let mut start = vec![0usize; slabs + 1];
-        for &j in &order {
-            start[slab_of(points[j][axis]) + 1] += 1;
-        }
-        for s in 0..slabs {
-            start[s + 1] += start[s];
-        }
-        // Padded with whole lanes of points too far away to ever be within the cap, so that a scan may run on
-        // to the next lane boundary past any slab.
-        let len = points.len() + LANES32;
-        let coord = |c: usize| {
-            (0..len)
-                .map(|k| order.get(k).map_or(1e18, |&j| points[j][c] as f32))
-                .collect()
-        };
-        let (x, y, z): (Vec<f32>, Vec<f32>, Vec<f32>) = (coord(0), coord(1), coord(2));
-        // `f32::min` and `max` pass over a NaN coordinate, as the scan does (a NaN distance is never the least).
-        let runs = (0..slabs + 2)
-            .map(|s| {
-                let (first, last) = scanned_slabs(s, slabs);
-                let run = start[first]..start[last + 1];
-                let bounds = [&x, &y, &z].map(|c| {
-                    c[run.clone()]
-                        .iter()
-                        .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
-                            (lo.min(v), hi.max(v))
-                        })
-                });
-                (run.start, run.end, bounds)
-            })
+    fn new(points: &[Point3<f64>], centre: &Point3<f64>, cap: f64) -> CoarseCloud {
+        // The points in single precision, those with a coordinate that is not finite left out: a distance to
+        // them is NaN or infinite, never under the cap nor the least.
+        let single: Vec<[f32; 3]> = points
+            .iter()
+            .map(|p| [p.x as f32, p.y as f32, p.z as f32])
+            .filter(|p| p.iter().all(|c| c.is_finite()))
             .collect();
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in &single {
+            for c in 0..3 {
+                lo[c] = lo[c].min(f64::from(p[c]) - centre[c]);
+                hi[c] = hi[c].max(f64::from(p[c]) - centre[c]);
+            }
+        }
+        let cap2 = (cap * cap) as f32;
+        let centre_ok = (0..3).all(|c| centre[c].is_finite());
+        if single.is_empty() || !centre_ok {
+            return CoarseCloud {
+                shift: 0,
+                first: [0; 3],
+                dims: [0; 3],
+                stride: [0; 2],
+                start: vec![0],
+                points: Vec::new(),
+                cap2,
+            };
+        }
+        // A margin over the cap for rounding: a millimetre, and a part in 10⁵ of the largest coordinate (single
+        // precision rounds each to a part in 10⁷), so that a point not listed in a query's cell is beyond the cap
+        // in single precision too.
+        let size = (0..3).fold(0.0f64, |a, c| {
+            a.max((lo[c] + centre[c]).abs())
+                .max((hi[c] + centre[c]).abs())
+        });
+        let reach = cap + 1.0 + 1e-5 * size;
+        // The cells along each axis, from the one of the least offset less `reach` to the one of the greatest
+        // plus `reach`, in cells of `side` (a model cell times 2^shift, so that a query's model cell shifted is
+        // its cell here: rounding down by 2^shift after rounding down is rounding down).
+        let span = |side: f64| {
+            [0, 1, 2].map(|c| {
+                let a = ((lo[c] - reach) / side).floor();
+                let b = ((hi[c] + reach) / side).floor();
+                (a, b - a + 1.0)
+            })
+        };
+        let mut shift = 0;
+        let mut side = COARSE_SIDE;
+        while span(side).iter().map(|e| e.1).product::<f64>() > MAX_CELLS as f64 && shift < 30 {
+            shift += 1;
+            side *= 2.0;
+        }
+        let cells = span(side);
+        let first = cells.map(|e| e.0 as i32);
+        let dims = cells.map(|e| e.1 as u32);
+        let total = dims.iter().map(|&d| d as usize).product::<usize>();
+        let stride = [(dims[1] * dims[2]) as usize, dims[2] as usize];
+        // Each point's block of cells within `reach` along each axis, and of those the cells whose cube is within
+        // `reach` of it, as (cell, point): then sorted into the cells by counting.
+        let cell_range = |v: f64, c: usize| {
+            let from = ((v - reach) / side).floor() as i64 - i64::from(first[c]);
+            let to = ((v + reach) / side).floor() as i64 - i64::from(first[c]);
+            (from.max(0) as usize)..=(to.min(i64::from(dims[c]) - 1) as usize)
+        };
+        let gap = |v: f64, c: usize, k: usize| {
+            let low = (i64::from(first[c]) + k as i64) as f64 * side;
+            (low - v).max(v - (low + side)).max(0.0)
+        };
+        let mut entries: Vec<(u32, u32)> = Vec::with_capacity(64 * single.len());
+        for (j, p) in single.iter().enumerate() {
+            let v = [0, 1, 2].map(|c| f64::from(p[c]) - centre[c]);
+            for a in cell_range(v[0], 0) {
+                let ga = gap(v[0], 0, a);
+                for b in cell_range(v[1], 1) {
+                    let gb = gap(v[1], 1, b);
+                    for c in cell_range(v[2], 2) {
+                        let gc = gap(v[2], 2, c);
+                        if ga * ga + gb * gb + gc * gc < reach * reach {
+                            entries.push(((a * stride[0] + b * stride[1] + c) as u32, j as u32));
+                        }
+                    }
+                }
+            }
+        }
+        // Counted into each cell's entry, summed up to and including it (its end), then each point put before the
+        // end of its cell, which moves back to the cell's start (a cell's points in reverse, as good for a least).
+        let mut start = vec![0u32; total + 1];
+        for &(cell, _) in &entries {
+            start[cell as usize] += 1;
+        }
+        for c in 1..total {
+            start[c] += start[c - 1];
+        }
+        start[total] = entries.len() as u32;
+        let mut listed = vec![[0.0f32; 3]; entries.len()];
+        for &(cell, j) in &entries {
+            start[cell as usize] -= 1;
+            listed[start[cell as usize] as usize] = single[j as usize];
+        }
         CoarseCloud {
-            x,
-            y,
-            z,
-            axis,
-            origin,
-            width,
-            runs,
-            past_last: (slabs + 1) as f64,
-            cap2: (cap * cap) as f32,
+            shift,
+            first,
+            dims,
+            stride,
+            start,
+            points: listed,
+            cap2,
         }
     }
 
-    /// Squared distance from `q` to the nearest point, in single precision, or the cap's square when there is
-    /// none within the cap.
-    fn nearest2_capped(&self, q: &Point3<f64>) -> f64 {
-        let v = (q[self.axis] - self.origin) / self.width;
-        // Slabs s - 1, s and s + 1 (as far as they exist) hold every point within the cap along the axis.
+    /// Squared distance from `centre + offset` to the nearest point, in single precision, or the cap's square
+    /// when there is none within the cap; `cell` is the model's cell of `offset` (see [`CoarseCloud`]).
+    // Inlined: it is called some 14,000 times a boot and does little when the cell lists nothing.
+    #[inline(always)]
+    fn nearest2_capped(&self, centre: &Point3<f64>, offset: &Vector3<f64>, cell: [i32; 3]) -> f64 {
         let cap2 = f64::from(self.cap2);
-        if !(v > -1.0 && v < self.past_last) {
+        // The cell on each axis from the grid's first; below it wraps round to a large index, so one unsigned
+        // comparison per axis tells a query outside the grid (farther than the cap from every point).
+        let at = [0, 1, 2].map(|c| (cell[c] >> self.shift).wrapping_sub(self.first[c]) as u32);
+        if !(at[0] < self.dims[0] && at[1] < self.dims[1] && at[2] < self.dims[2]) {
             return cap2;
         }
-        // The slab's index plus one, so that slab -1 is 0; under 4098, so through `u32`, whose conversion is
-        // the cheaper.
-        let s = (v + 1.0) as u32 as usize;
-        let (from, to, [bx, by, bz]) = self.runs[s];
-        if from >= to {
+        let e = at[0] as usize * self.stride[0] + at[1] as usize * self.stride[1] + at[2] as usize;
+        let (from, to) = (self.start[e] as usize, self.start[e + 1] as usize);
+        if from == to {
             return cap2;
         }
+        let q = centre + offset;
         let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
-        // Most queries (a rotation far from right puts most markers away from the body) have no point within the
-        // cap. The squared distance to the box around the scanned points, computed as the scan computes one, is a
-        // lower bound of every point's to the bit: a point's offset on each axis is at least the box's, and
-        // rounding keeps that order through the differences, squares and sums. When it reaches the cap, so does
-        // every point's, and the answer is the cap's, as the scan's would be (the points a lane runs on to past
-        // the slabs are beyond the cap already).
-        let gap = |q: f32, (lo, hi): (f32, f32)| {
-            let (below, above) = (lo - q, q - hi);
-            let g = if below > above { below } else { above };
-            if g > 0.0 { g } else { 0.0 }
-        };
-        let (gx, gy, gz) = (gap(qx, bx), gap(qy, by), gap(qz, bz));
-        if gx * gx + gy * gy + gz * gz >= self.cap2 {
-            return cap2;
+        let mut best = f32::INFINITY;
+        for p in &self.points[from..to] {
+            let (dx, dy, dz) = (p[0] - qx, p[1] - qy, p[2] - qz);
+            let d = dx * dx + dy * dy + dz * dz;
+            best = if d < best { d } else { best };
         }
-        let lanes = (to - from).div_ceil(LANES32) * LANES32;
-        let mut best = [f32::INFINITY; LANES32];
-        let range = from..from + lanes;
-        // Whole lanes as arrays, so that the three runs are walked in step without a test per chunk.
-        let (xc, _) = self.x[range.clone()].as_chunks::<LANES32>();
-        let (yc, _) = self.y[range.clone()].as_chunks::<LANES32>();
-        let (zc, _) = self.z[range].as_chunks::<LANES32>();
-        for ((xs, ys), zs) in xc.iter().zip(yc).zip(zc) {
-            for l in 0..LANES32 {
-                let (dx, dy, dz) = (xs[l] - qx, ys[l] - qy, zs[l] - qz);
-                let d = dx * dx + dy * dy + dz * dz;
-                best[l] = if d < best[l] { d } else { best[l] };
-            }
-        }
-        // Halving the lanes pairwise instead of folding them one by one: three dependent steps instead of
-        // seven, once per query. The lanes never hold a NaN, so the least value is the same in any order.
-        let min = |a: f32, b: f32| if b < a { b } else { a };
-        let h: [f32; 4] = std::array::from_fn(|l| min(best[l], best[l + 4]));
-        let least = f64::from(min(min(h[0], h[2]), min(h[1], h[3])));
+        let least = f64::from(best);
         if least < cap2 { least } else { cap2 }
     }
 }
@@ -1881,12 +1915,20 @@ mod tests {
         let mut next = crate::registration::test_sequence(0x2545_f491_4f6c_dd1d);
         for case in 0..40 {
             let m = 3 + case % 37;
-            let points: Vec<Point3<f64>> = (0..m)
+            let mut points: Vec<Point3<f64>> = (0..m)
                 .map(|_| Point3::new(600.0 * next(), 400.0 * next(), 900.0 + 1800.0 * next()))
                 .collect();
-            let cap = 120.0f64;
+            // Now and then a point with a NaN coordinate, or a ghost far enough to widen the coarse cells.
+            if case % 5 == 4 {
+                points[m / 2].y = f64::NAN;
+            }
+            if case % 7 == 6 {
+                points[0] = Point3::new(4e5, -3e5, 2e5);
+            }
+            let cap = COARSE_CAP;
             let cap2 = cap * cap;
-            let coarse = CoarseCloud::new(&points, cap);
+            let centre = median_point(&points).unwrap();
+            let coarse = CoarseCloud::new(&points, &centre, cap);
             let sorted = SortedCloud::new(points.iter().copied());
             let mut within = 0;
             for k in 0..200 {
@@ -1920,7 +1962,11 @@ mod tests {
                     assert_eq!(capped(&all), least.min(cut * cut), "cut {cut}");
                     assert_eq!(capped(&keep), kept_least.min(cut * cut), "cut {cut}");
                 }
-                let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
+                // The coarse search's query: an offset from the centre, in its model cell.
+                let offset = q - centre;
+                let cell = [0, 1, 2].map(|c| (offset[c] / COARSE_SIDE).floor() as i32);
+                let at = centre + offset;
+                let (qx, qy, qz) = (at.x as f32, at.y as f32, at.z as f32);
                 let scan = points
                     .iter()
                     .map(|p| {
@@ -1928,10 +1974,13 @@ mod tests {
                         dx * dx + dy * dy + dz * dz
                     })
                     .fold(f32::INFINITY, |a, b| if b < a { b } else { a });
-                assert_eq!(coarse.nearest2_capped(&q), f64::from(scan).min(cap2));
+                assert_eq!(
+                    coarse.nearest2_capped(&centre, &offset, cell),
+                    f64::from(scan).min(cap2)
+                );
                 within += usize::from(f64::from(scan) < cap2);
             }
-            // The queries near the points are mostly within the cap: the slabs decide those.
+            // The queries near the points are mostly within the cap: the cells decide those.
             assert!(
                 within >= 60,
                 "case {case}: only {within} queries within the cap"
