@@ -563,12 +563,26 @@ fn refine_below(
         return None;
     }
     let pred = articulate(model, points, Some(spacing), &global, None, None);
-    // Every entry is written, row by row: pushed in that order rather than zeroed first and overwritten.
-    let mut cost = Vec::with_capacity(n * m);
-    for p in &pred {
-        cost.extend(points.iter().map(|q| (q - p).norm()));
+    // Only the pairs under the gate, in row-major order: what `Assigner::assign` keeps of the full matrix of
+    // distances. Nearly every pair is far beyond the gate and is ruled out on its squared distance, with a margin
+    // far above rounding; the root (`norm` is that root, so the same cost to the bit) is taken only for the rest,
+    // where a root for each of the n × m pairs was a tenth of the refinement.
+    let gate = options.gate_mm;
+    let lim2 = gate * gate * (1.0 + 1e-9);
+    let mut near = Vec::with_capacity(2 * n);
+    for (i, p) in pred.iter().enumerate() {
+        for (j, q) in points.iter().enumerate() {
+            let d2 = (q - p).norm_squared();
+            if d2 > lim2 {
+                continue;
+            }
+            let c = d2.sqrt();
+            if c.is_finite() && c < gate {
+                near.push((i, j, c));
+            }
+        }
     }
-    let mut assignment = assigner.assign(n, m, &cost, &vec![options.gate_mm; n]);
+    let mut assignment = assigner.assign_pairs(n, m, &near, &vec![gate; n]);
     // Verify: drop markers whose pair distances disagree with the template, worst first, until all agree.
     let mut pos: Vec<Option<Point3<f64>>> =
         assignment.iter().map(|a| a.map(|j| points[j])).collect();
