@@ -545,8 +545,10 @@ pub fn refine_and_verify(
 /// After the first verification the score can be bounded from below without growing: a marker assigned then
 /// keeps its point through [`grow`] (which only fills missing markers) and costs either its residual plus a
 /// quarter of its capped rigid distance, or the full gate when the last check drops it; a missing marker costs
-/// at least half the gate when it is grown and the full gate when not, and at most one missing marker per free
-/// point can be grown. Every term is non-negative, so the score's sums are at least these, up to rounding: the
+/// the full gate when it is not grown, and when it is, half the gate plus a quarter of its capped rigid distance,
+/// at least the one to the nearest point (with half the gate alone, most hypotheses of a frame that boots badly
+/// were grown in full only to lose); at most one missing marker per free point can be grown, so at least the
+/// cheapest of them cost that. Every term is non-negative, so the score's sums are at least these, up to rounding: the
 /// bound is taken a part in 10⁹ lower, far more than the rounding of a hundred-term sum (~10⁻¹⁴ of it).
 fn refine_below(
     model: &BodyModel,
@@ -608,16 +610,33 @@ fn refine_below(
         let gate = options.gate_mm;
         let mut bound = 0.0;
         let mut placed = 0;
+        // What each missing marker costs at least when it is grown: half the gate, and a quarter of the capped
+        // distance from the point it is grown on to where the global fit puts it, which is no less than the
+        // distance to the nearest point. Beyond twice the gate (and the cap) that is the full gate anyway, so the
+        // nearest point is looked for within that. (The nearest free point, a tighter bound, pruned too few more
+        // candidates to pay for its look-ups.)
+        let cut = (2.0 * gate).min(150.0);
+        let mut if_grown: Vec<f64> = Vec::new();
         for (i, a) in assignment.iter().enumerate() {
             if let Some(j) = *a {
                 placed += 1;
                 let kept = (points[j] - pred[i]).norm()
                     + 0.25 * (points[j] - global * model.reference[i]).norm().min(150.0);
                 bound += kept.min(gate);
+            } else {
+                let x = global * model.reference[i];
+                // The nearest point's squared distance, summed as `norm` sums it: its root is that norm.
+                let least = match spacing.cloud.nearest_within(&x, cut) {
+                    Some((_, d2)) => d2.sqrt(),
+                    None => cut,
+                };
+                if_grown.push((gate / 2.0 + 0.25 * least.min(150.0)).min(gate));
             }
         }
+        // At most one missing marker per free point is grown: at least the cheapest ones, the others the gate.
         let growable = (n - placed).min(m - placed);
-        bound += growable as f64 * (gate / 2.0) + (n - placed - growable) as f64 * gate;
+        if_grown.sort_unstable_by(f64::total_cmp);
+        bound += if_grown[..growable].iter().sum::<f64>() + (n - placed - growable) as f64 * gate;
         if bound * (1.0 - 1e-9) >= beat {
             return None;
         }
