@@ -68,9 +68,10 @@ pub struct BodyModel {
     /// Each grid rotation applied to each `coarse` marker's offset from `centre`, rotation-major: the same
     /// 600 × 24 products for every boot, so they are made once here.
     grid_coarse: Vec<Vector3<f64>>,
-    /// Each of `grid_coarse`'s offsets in cells of [`COARSE_SIDE`], rounded down on each axis: the cell of a
-    /// query of the coarse search relative to the frame's centre (see [`CoarseCloud`]).
-    grid_cells: Vec<[i32; 3]>,
+    /// The cells of [`COARSE_SIDE`] that `grid_coarse`'s offsets fall in (rounded down on each axis): the
+    /// grid of every boot's [`CoarseCloud`], relative to the frame's centre, and each offset's cell in it.
+    coarse_grid: CoarseGrid,
+    grid_cells: Vec<u32>,
     /// The markers the global search scores rotations on: up to [`COARSE_MARKERS`], spread over the body
     /// (farthest-point order from the marker farthest from the centre).
     coarse: Vec<usize>,
@@ -173,10 +174,7 @@ impl BodyModel {
         for r in &grid {
             grid_coarse.extend(coarse.iter().map(|&i| r * (reference[i] - centre)));
         }
-        let grid_cells = grid_coarse
-            .iter()
-            .map(|v| [0, 1, 2].map(|c| (v[c] / COARSE_SIDE).floor() as i32))
-            .collect();
+        let (coarse_grid, grid_cells) = CoarseGrid::of(&grid_coarse);
         let mut segment_of = vec![None; n];
         let mut segments: Vec<Vec<usize>> = Vec::new();
         for s in &template.segments {
@@ -251,6 +249,7 @@ impl BodyModel {
             spread,
             grid,
             grid_coarse,
+            coarse_grid,
             grid_cells,
             coarse,
             dynamic,
@@ -415,7 +414,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     // Coarse score: capped squared nearest distance, so that limbs in another pose and missing markers cost a
     // bounded amount instead of dominating; over a spread subset of the markers, which ranks the grid's
     // rotations as well as all of them do at a fraction of the cost.
-    let coarse_cloud = CoarseCloud::new(points, &data_centre, COARSE_CAP);
+    let coarse_cloud = CoarseCloud::new(points, &data_centre, COARSE_CAP, &model.coarse_grid);
     // Only the best rotations matter (the candidates are picked from the top of the ranking), so a rotation
     // whose partial sum already exceeds the worst of the best KEEP found so far is dropped early: the sum only
     // grows.
@@ -1708,119 +1707,159 @@ impl SortedCloud {
     }
 }
 
+/// A grid of cubes relative to a frame's centre: their side, its first cell on each axis and its cells along
+/// each. The model's is the smallest of cubes of [`COARSE_SIDE`] holding every query of the coarse search (see
+/// [`CoarseCloud`]), or of cubes twice, four times... as wide when that would be over [`MAX_CELLS`] cells (a
+/// template with a marker far from the others).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct CoarseGrid {
+    side: f64,
+    first: [i64; 3],
+    dims: [usize; 3],
+}
+
+/// The coarse grid's cells at most (4 bytes a cell for every boot).
+const MAX_CELLS: usize = 1 << 16;
+
+impl CoarseGrid {
+    /// The grid of the cells `offsets` fall in, and each offset's cell in it, by the index
+    /// [`CoarseGrid::cell`] gives.
+    fn of(offsets: &[Vector3<f64>]) -> (CoarseGrid, Vec<u32>) {
+        // An offset with a coordinate that is not finite makes a query no point is near (its distances are
+        // infinite or NaN, the cap's either way), whatever cell it scans: it is given the first.
+        let finite = |v: &Vector3<f64>| v.iter().all(|c| c.is_finite());
+        let mut side = COARSE_SIDE;
+        loop {
+            let cell_of = |v: &Vector3<f64>| [0, 1, 2].map(|c| (v[c] / side).floor() as i64);
+            let (mut lo, mut hi) = ([0i64; 3], [0i64; 3]);
+            for (k, v) in offsets.iter().filter(|v| finite(v)).enumerate() {
+                let e = cell_of(v);
+                for c in 0..3 {
+                    (lo[c], hi[c]) = if k == 0 {
+                        (e[c], e[c])
+                    } else {
+                        (lo[c].min(e[c]), hi[c].max(e[c]))
+                    };
+                }
+            }
+            let dims = [0, 1, 2].map(|c| (hi[c].saturating_sub(lo[c]) as usize).saturating_add(1));
+            if dims.iter().fold(1usize, |a, &d| a.saturating_mul(d)) > MAX_CELLS {
+                side *= 2.0;
+                continue;
+            }
+            let grid = CoarseGrid {
+                side,
+                first: lo,
+                dims,
+            };
+            let index = offsets
+                .iter()
+                .map(|v| {
+                    if !finite(v) {
+                        return 0;
+                    }
+                    let e = cell_of(v);
+                    grid.cell([0, 1, 2].map(|c| (e[c] - lo[c]) as usize)) as u32
+                })
+                .collect();
+            return (grid, index);
+        }
+    }
+
+    fn cells(&self) -> usize {
+        self.dims.iter().product()
+    }
+
+    /// The index of the cell at `at` (counted from the first on each axis).
+    fn cell(&self, at: [usize; 3]) -> usize {
+        (at[0] * self.dims[1] + at[1]) * self.dims[2] + at[2]
+    }
+}
+
 /// A frame's points in single precision, for the boot's coarse search: it ranks rotations on distances capped
 /// at the cap (120 mm), for which single precision (coordinates to a micrometre at 10 m) is plenty; the ICP's
 /// nearest point stays in double precision.
 ///
 /// The points are listed in the cells of a grid of cubes about the frame's centre: a cell lists every point within
 /// the cap (and a margin for rounding) of its cube, so a query scans only its own cell's few points, and a query
-/// in a cell listing none, or outside the grid, is answered with the cap at once. A point not listed in the query's
-/// cell is farther than the cap from it, and its squared distance, in single precision too, at least the cap's,
-/// whose capped value is the cap either way; the least of the others is the same whatever order they are met in
-/// (a NaN distance is never the least, and a NaN query finds none). So the capped distance is the full scan's to
-/// the bit. The scan over every point for each of 24 markers under 600 rotations was the largest part of a boot,
-/// and slabs cut along one axis still scanned a dozen points for most queries; a cell lists a few.
+/// in a cell listing none is answered with the cap at once. A point not listed in the query's cell is farther
+/// than the cap from it, and its squared distance, in single precision too, at least the cap's, whose capped
+/// value is the cap either way; the least of the others is the same whatever order they are met in (a NaN
+/// distance is never the least, and a NaN query finds none). So the capped distance is the full scan's to the
+/// bit. The scan over every point for each of 24 markers under 600 rotations was the largest part of a boot, and
+/// slabs cut along one axis still scanned a dozen points for most queries; a cell lists a few.
 ///
 /// A query's cell comes with it: the model's offsets of the search's rotated markers from the centre are the
 /// same for every boot, and so is the cell each falls in, rounded down on each axis ([`BodyModel`]'s
-/// `grid_cells`); the grid is laid out from the frame's centre in whole cells, so a query is in that cell (up to
-/// the rounding of the sum, which the margin covers) and no coordinate of it is converted per query.
+/// `grid_cells`). The grid is the model's, the cells those offsets fall in, laid out from the frame's centre, so
+/// a query is in its cell (up to the rounding of the sum, which the margin covers), and no coordinate of it is
+/// converted nor any bound tested per query; a point too far from every query is listed in no cell.
 struct CoarseCloud {
-    /// Cells are `2^shift` of the model's cells a side (more than one only for a very wide spread, a far ghost),
-    /// and the grid's first cell on each axis and its count of cells there.
-    shift: u32,
-    first: [i32; 3],
-    dims: [u32; 3],
-    /// Cell (a, b, c) is `start[a * stride[0] + b * stride[1] + c]`, and lists `points[start[e]..start[e + 1]]`.
-    stride: [usize; 2],
+    /// Cell e lists `points[start[e]..start[e + 1]]`.
     start: Vec<u32>,
     points: Vec<[f32; 3]>,
     cap2: f32,
 }
 
-/// The grid's cells at most, whatever the spread of the points (a far ghost widens the cells instead).
-const MAX_CELLS: usize = 1 << 15;
-
 impl CoarseCloud {
-    fn new(points: &[Point3<f64>], centre: &Point3<f64>, cap: f64) -> CoarseCloud {
-        // The points in single precision, those with a coordinate that is not finite left out: a distance to
-        // them is NaN or infinite, never under the cap nor the least.
-        let single: Vec<[f32; 3]> = points
-            .iter()
-            .map(|p| [p.x as f32, p.y as f32, p.z as f32])
-            .filter(|p| p.iter().all(|c| c.is_finite()))
-            .collect();
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for p in &single {
-            for c in 0..3 {
-                lo[c] = lo[c].min(f64::from(p[c]) - centre[c]);
-                hi[c] = hi[c].max(f64::from(p[c]) - centre[c]);
-            }
-        }
+    fn new(
+        points: &[Point3<f64>],
+        centre: &Point3<f64>,
+        cap: f64,
+        grid: &CoarseGrid,
+    ) -> CoarseCloud {
         let cap2 = (cap * cap) as f32;
-        let centre_ok = (0..3).all(|c| centre[c].is_finite());
-        if single.is_empty() || !centre_ok {
-            return CoarseCloud {
-                shift: 0,
-                first: [0; 3],
-                dims: [0; 3],
-                stride: [0; 2],
-                start: vec![0],
-                points: Vec::new(),
-                cap2,
-            };
-        }
+        let total = grid.cells();
+        // The points in single precision, those with a coordinate that is not finite left out: a distance to
+        // them is NaN or infinite, never under the cap nor the least. (With a centre that is not finite every
+        // query is NaN, and finds none.)
+        let single: Vec<[f32; 3]> = if (0..3).all(|c| centre[c].is_finite()) {
+            points
+                .iter()
+                .map(|p| [p.x as f32, p.y as f32, p.z as f32])
+                .filter(|p| p.iter().all(|c| c.is_finite()))
+                .collect()
+        } else {
+            Vec::new()
+        };
         // A margin over the cap for rounding: a millimetre, and a part in 10⁵ of the largest coordinate (single
         // precision rounds each to a part in 10⁷), so that a point not listed in a query's cell is beyond the cap
         // in single precision too.
-        let size = (0..3).fold(0.0f64, |a, c| {
-            a.max((lo[c] + centre[c]).abs())
-                .max((hi[c] + centre[c]).abs())
-        });
+        let size = single
+            .iter()
+            .flatten()
+            .fold(centre.coords.abs().max(), |a, &c| a.max(f64::from(c).abs()));
         let reach = cap + 1.0 + 1e-5 * size;
-        // The cells along each axis, from the one of the least offset less `reach` to the one of the greatest
-        // plus `reach`, in cells of `side` (a model cell times 2^shift, so that a query's model cell shifted is
-        // its cell here: rounding down by 2^shift after rounding down is rounding down).
-        let span = |side: f64| {
-            [0, 1, 2].map(|c| {
-                let a = ((lo[c] - reach) / side).floor();
-                let b = ((hi[c] + reach) / side).floor();
-                (a, b - a + 1.0)
-            })
-        };
-        let mut shift = 0;
-        let mut side = COARSE_SIDE;
-        while span(side).iter().map(|e| e.1).product::<f64>() > MAX_CELLS as f64 && shift < 30 {
-            shift += 1;
-            side *= 2.0;
-        }
-        let cells = span(side);
-        let first = cells.map(|e| e.0 as i32);
-        let dims = cells.map(|e| e.1 as u32);
-        let total = dims.iter().map(|&d| d as usize).product::<usize>();
-        let stride = [(dims[1] * dims[2]) as usize, dims[2] as usize];
         // Each point's block of cells within `reach` along each axis, and of those the cells whose cube is within
         // `reach` of it, as (cell, point): then sorted into the cells by counting.
-        let cell_range = |v: f64, c: usize| {
-            let from = ((v - reach) / side).floor() as i64 - i64::from(first[c]);
-            let to = ((v + reach) / side).floor() as i64 - i64::from(first[c]);
-            (from.max(0) as usize)..=(to.min(i64::from(dims[c]) - 1) as usize)
+        let cell_range = |v: f64, c: usize| -> Option<(usize, usize)> {
+            let cell = |w: f64| ((w / grid.side).floor() as i64).saturating_sub(grid.first[c]);
+            let (from, to) = (cell(v - reach), cell(v + reach));
+            (to >= 0 && from < grid.dims[c] as i64)
+                .then(|| (from.max(0) as usize, (to as usize).min(grid.dims[c] - 1)))
         };
         let gap = |v: f64, c: usize, k: usize| {
-            let low = (i64::from(first[c]) + k as i64) as f64 * side;
-            (low - v).max(v - (low + side)).max(0.0)
+            let low = (grid.first[c] + k as i64) as f64 * grid.side;
+            (low - v).max(v - (low + grid.side)).max(0.0)
         };
         let mut entries: Vec<(u32, u32)> = Vec::with_capacity(64 * single.len());
         for (j, p) in single.iter().enumerate() {
             let v = [0, 1, 2].map(|c| f64::from(p[c]) - centre[c]);
-            for a in cell_range(v[0], 0) {
+            let (Some(ra), Some(rb), Some(rc)) = (
+                cell_range(v[0], 0),
+                cell_range(v[1], 1),
+                cell_range(v[2], 2),
+            ) else {
+                continue;
+            };
+            for a in ra.0..=ra.1 {
                 let ga = gap(v[0], 0, a);
-                for b in cell_range(v[1], 1) {
+                for b in rb.0..=rb.1 {
                     let gb = gap(v[1], 1, b);
-                    for c in cell_range(v[2], 2) {
+                    for c in rc.0..=rc.1 {
                         let gc = gap(v[2], 2, c);
                         if ga * ga + gb * gb + gc * gc < reach * reach {
-                            entries.push(((a * stride[0] + b * stride[1] + c) as u32, j as u32));
+                            entries.push((grid.cell([a, b, c]) as u32, j as u32));
                         }
                     }
                 }
@@ -1842,10 +1881,6 @@ impl CoarseCloud {
             listed[start[cell as usize] as usize] = single[j as usize];
         }
         CoarseCloud {
-            shift,
-            first,
-            dims,
-            stride,
             start,
             points: listed,
             cap2,
@@ -1856,15 +1891,9 @@ impl CoarseCloud {
     /// when there is none within the cap; `cell` is the model's cell of `offset` (see [`CoarseCloud`]).
     // Inlined: it is called some 14,000 times a boot and does little when the cell lists nothing.
     #[inline(always)]
-    fn nearest2_capped(&self, centre: &Point3<f64>, offset: &Vector3<f64>, cell: [i32; 3]) -> f64 {
+    fn nearest2_capped(&self, centre: &Point3<f64>, offset: &Vector3<f64>, cell: u32) -> f64 {
         let cap2 = f64::from(self.cap2);
-        // The cell on each axis from the grid's first; below it wraps round to a large index, so one unsigned
-        // comparison per axis tells a query outside the grid (farther than the cap from every point).
-        let at = [0, 1, 2].map(|c| (cell[c] >> self.shift).wrapping_sub(self.first[c]) as u32);
-        if !(at[0] < self.dims[0] && at[1] < self.dims[1] && at[2] < self.dims[2]) {
-            return cap2;
-        }
-        let e = at[0] as usize * self.stride[0] + at[1] as usize * self.stride[1] + at[2] as usize;
+        let e = cell as usize;
         let (from, to) = (self.start[e] as usize, self.start[e + 1] as usize);
         if from == to {
             return cap2;
@@ -1951,7 +1980,7 @@ mod tests {
             let mut points: Vec<Point3<f64>> = (0..m)
                 .map(|_| Point3::new(600.0 * next(), 400.0 * next(), 900.0 + 1800.0 * next()))
                 .collect();
-            // Now and then a point with a NaN coordinate, or a ghost far enough to widen the coarse cells.
+            // Now and then a point with a NaN coordinate, or a ghost far from every query.
             if case % 5 == 4 {
                 points[m / 2].y = f64::NAN;
             }
@@ -1961,17 +1990,25 @@ mod tests {
             let cap = COARSE_CAP;
             let cap2 = cap * cap;
             let centre = median_point(&points).unwrap();
-            let coarse = CoarseCloud::new(&points, &centre, cap);
+            // Half anywhere, half within a few centimetres of a point (where the cap does not decide).
+            let queries: Vec<Point3<f64>> = (0..200)
+                .map(|k| {
+                    if k % 2 == 0 {
+                        Point3::new(900.0 * next(), 700.0 * next(), 900.0 + 2600.0 * next())
+                    } else {
+                        let near = points[((next() + 0.5) * m as f64) as usize % m];
+                        near + Vector3::new(next(), next(), next()) * 200.0
+                    }
+                })
+                .collect();
+            // The grid of the queries' cells, as a model's is of its search's: every query in it.
+            let offsets: Vec<Vector3<f64>> = queries.iter().map(|q| q - centre).collect();
+            let (grid, cells) = CoarseGrid::of(&offsets);
+            let coarse = CoarseCloud::new(&points, &centre, cap, &grid);
             let sorted = SortedCloud::new(points.iter().copied());
             let mut within = 0;
-            for k in 0..200 {
-                // Half anywhere, half within a few centimetres of a point (where the cap does not decide).
-                let q = if k % 2 == 0 {
-                    Point3::new(900.0 * next(), 700.0 * next(), 900.0 + 2600.0 * next())
-                } else {
-                    let near = points[((next() + 0.5) * m as f64) as usize % m];
-                    near + Vector3::new(next(), next(), next()) * 200.0
-                };
+            for (k, q) in queries.iter().enumerate() {
+                let q = *q;
                 let d2: Vec<f64> = points.iter().map(|p| (p - q).norm_squared()).collect();
                 let (mut at, mut least) = (usize::MAX, f64::INFINITY);
                 for (j, &d) in d2.iter().enumerate() {
@@ -1995,9 +2032,8 @@ mod tests {
                     assert_eq!(capped(&all), least.min(cut * cut), "cut {cut}");
                     assert_eq!(capped(&keep), kept_least.min(cut * cut), "cut {cut}");
                 }
-                // The coarse search's query: an offset from the centre, in its model cell.
-                let offset = q - centre;
-                let cell = [0, 1, 2].map(|c| (offset[c] / COARSE_SIDE).floor() as i32);
+                // The coarse search's query: an offset from the centre, in its cell of the grid.
+                let (offset, cell) = (offsets[k], cells[k]);
                 let at = centre + offset;
                 let (qx, qy, qz) = (at.x as f32, at.y as f32, at.z as f32);
                 let scan = points
