@@ -1105,7 +1105,10 @@ impl Spacing {
             }
         }
         if ordered {
-            by_distance.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+            // The distances are norms, never negative nor NaN here: `total_cmp` orders such floats as their bits
+            // order as integers, so comparing the bits gives every comparison the same answer, and the sort the
+            // same order, at an integer comparison each.
+            by_distance.sort_unstable_by_key(|x| x.0.to_bits());
         }
         let words = m.div_ceil(64);
         // Per point, the points whose distance to it fits side ab, and side ac (never the point itself: the scan
