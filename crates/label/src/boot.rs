@@ -68,6 +68,10 @@ pub struct BodyModel {
     /// Each grid rotation applied to each `coarse` marker's offset from `centre`, rotation-major: the same
     /// 600 × 24 products for every boot, so they are made once here.
     grid_coarse: Vec<Vector3<f64>>,
+    /// The cells of [`COARSE_SIDE`] that `grid_coarse`'s offsets fall in (rounded down on each axis): the
+    /// grid of every boot's [`CoarseCloud`], relative to the frame's centre, and each offset's cell in it.
+    coarse_grid: CoarseGrid,
+    grid_cells: Vec<u32>,
     /// The markers the global search scores rotations on: up to [`COARSE_MARKERS`], spread over the body
     /// (farthest-point order from the marker farthest from the centre).
     coarse: Vec<usize>,
@@ -97,6 +101,14 @@ pub fn pair_tolerance(mean_mm: f64, sd_mm: f64) -> f64 {
 
 /// Markers the global rotation search scores on, at most.
 pub const COARSE_MARKERS: usize = 24;
+
+/// The cap of the coarse search's nearest distances, millimetres (see [`boot`]).
+const COARSE_CAP: f64 = 120.0;
+/// The side of [`CoarseCloud`]'s cells, millimetres: the cap, so that a point is listed in the cells of a block of
+/// three or four a side about it. Smaller cells list fewer points each but each point in many more cells, whose
+/// making cost more than the shorter scans saved (half the cap took 3% more of a 42-marker trial than the cap,
+/// 0.75 and 1.5 caps 0.2% and 1.2% more).
+const COARSE_SIDE: f64 = COARSE_CAP;
 
 /// Neighbours added to a marker's group when its segment is small or unknown.
 const GROUP_MIN: usize = 4;
@@ -162,6 +174,7 @@ impl BodyModel {
         for r in &grid {
             grid_coarse.extend(coarse.iter().map(|&i| r * (reference[i] - centre)));
         }
+        let (coarse_grid, grid_cells) = CoarseGrid::of(&grid_coarse);
         let mut segment_of = vec![None; n];
         let mut segments: Vec<Vec<usize>> = Vec::new();
         for s in &template.segments {
@@ -236,6 +249,8 @@ impl BodyModel {
             spread,
             grid,
             grid_coarse,
+            coarse_grid,
+            grid_cells,
             coarse,
             dynamic,
             grow_pairs,
@@ -399,22 +414,23 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     // Coarse score: capped squared nearest distance, so that limbs in another pose and missing markers cost a
     // bounded amount instead of dominating; over a spread subset of the markers, which ranks the grid's
     // rotations as well as all of them do at a fraction of the cost.
-    let cap = 120.0f64;
-    let coarse_cloud = CoarseCloud::new(points, cap);
+    let coarse_cloud = CoarseCloud::new(points, &data_centre, COARSE_CAP, &model.coarse_grid);
     // Only the best rotations matter (the candidates are picked from the top of the ranking), so a rotation
     // whose partial sum already exceeds the worst of the best KEEP found so far is dropped early: the sum only
     // grows.
     const KEEP: usize = 64;
     let mut scored: Vec<(f64, usize)> = Vec::with_capacity(KEEP + 1);
     let mut limit = f64::INFINITY;
-    for (k, rotated) in model
+    let per = model.coarse.len().max(1);
+    for (k, (rotated, cells)) in model
         .grid_coarse
-        .chunks_exact(model.coarse.len().max(1))
+        .chunks_exact(per)
+        .zip(model.grid_cells.chunks_exact(per))
         .enumerate()
     {
         let mut s = 0.0;
-        for rq in rotated {
-            s += coarse_cloud.nearest2_capped(&(data_centre + rq));
+        for (rq, &cell) in rotated.iter().zip(cells) {
+            s += coarse_cloud.nearest2_capped(&data_centre, rq, cell);
             if s > limit {
                 break;
             }
@@ -528,8 +544,10 @@ pub fn refine_and_verify(
 /// After the first verification the score can be bounded from below without growing: a marker assigned then
 /// keeps its point through [`grow`] (which only fills missing markers) and costs either its residual plus a
 /// quarter of its capped rigid distance, or the full gate when the last check drops it; a missing marker costs
-/// at least half the gate when it is grown and the full gate when not, and at most one missing marker per free
-/// point can be grown. Every term is non-negative, so the score's sums are at least these, up to rounding: the
+/// the full gate when it is not grown, and when it is, half the gate plus a quarter of its capped rigid distance,
+/// at least the one to the nearest point (with half the gate alone, most hypotheses of a frame that boots badly
+/// were grown in full only to lose); at most one missing marker per free point can be grown, so at least the
+/// cheapest of them cost that. Every term is non-negative, so the score's sums are at least these, up to rounding: the
 /// bound is taken a part in 10⁹ lower, far more than the rounding of a hundred-term sum (~10⁻¹⁴ of it).
 fn refine_below(
     model: &BodyModel,
@@ -546,12 +564,26 @@ fn refine_below(
         return None;
     }
     let pred = articulate(model, points, Some(spacing), &global, None, None);
-    // Every entry is written, row by row: pushed in that order rather than zeroed first and overwritten.
-    let mut cost = Vec::with_capacity(n * m);
-    for p in &pred {
-        cost.extend(points.iter().map(|q| (q - p).norm()));
+    // Only the pairs under the gate, in row-major order: what `Assigner::assign` keeps of the full matrix of
+    // distances. Nearly every pair is far beyond the gate and is ruled out on its squared distance, with a margin
+    // far above rounding; the root (`norm` is that root, so the same cost to the bit) is taken only for the rest,
+    // where a root for each of the n × m pairs was a tenth of the refinement.
+    let gate = options.gate_mm;
+    let lim2 = gate * gate * (1.0 + 1e-9);
+    let mut near = Vec::with_capacity(2 * n);
+    for (i, p) in pred.iter().enumerate() {
+        for (j, q) in points.iter().enumerate() {
+            let d2 = (q - p).norm_squared();
+            if d2 > lim2 {
+                continue;
+            }
+            let c = d2.sqrt();
+            if c.is_finite() && c < gate {
+                near.push((i, j, c));
+            }
+        }
     }
-    let mut assignment = assigner.assign(n, m, &cost, &vec![options.gate_mm; n]);
+    let mut assignment = assigner.assign_pairs(n, m, &near, &vec![gate; n]);
     // Verify: drop markers whose pair distances disagree with the template, worst first, until all agree.
     let mut pos: Vec<Option<Point3<f64>>> =
         assignment.iter().map(|a| a.map(|j| points[j])).collect();
@@ -577,16 +609,33 @@ fn refine_below(
         let gate = options.gate_mm;
         let mut bound = 0.0;
         let mut placed = 0;
+        // What each missing marker costs at least when it is grown: half the gate, and a quarter of the capped
+        // distance from the point it is grown on to where the global fit puts it, which is no less than the
+        // distance to the nearest point. Beyond twice the gate (and the cap) that is the full gate anyway, so the
+        // nearest point is looked for within that. (The nearest free point, a tighter bound, pruned too few more
+        // candidates to pay for its look-ups.)
+        let cut = (2.0 * gate).min(150.0);
+        let mut if_grown: Vec<f64> = Vec::new();
         for (i, a) in assignment.iter().enumerate() {
             if let Some(j) = *a {
                 placed += 1;
                 let kept = (points[j] - pred[i]).norm()
                     + 0.25 * (points[j] - global * model.reference[i]).norm().min(150.0);
                 bound += kept.min(gate);
+            } else {
+                let x = global * model.reference[i];
+                // The nearest point's squared distance, summed as `norm` sums it: its root is that norm.
+                let least = match spacing.cloud.nearest_within(&x, cut) {
+                    Some((_, d2)) => d2.sqrt(),
+                    None => cut,
+                };
+                if_grown.push((gate / 2.0 + 0.25 * least.min(150.0)).min(gate));
             }
         }
+        // At most one missing marker per free point is grown: at least the cheapest ones, the others the gate.
         let growable = (n - placed).min(m - placed);
-        bound += growable as f64 * (gate / 2.0) + (n - placed - growable) as f64 * gate;
+        if_grown.sort_unstable_by(f64::total_cmp);
+        bound += if_grown[..growable].iter().sum::<f64>() + (n - placed - growable) as f64 * gate;
         if bound * (1.0 - 1e-9) >= beat {
             return None;
         }
@@ -1056,7 +1105,10 @@ impl Spacing {
             }
         }
         if ordered {
-            by_distance.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+            // The distances are norms, never negative nor NaN here: `total_cmp` orders such floats as their bits
+            // order as integers, so comparing the bits gives every comparison the same answer, and the sort the
+            // same order, at an integer comparison each.
+            by_distance.sort_unstable_by_key(|x| x.0.to_bits());
         }
         let words = m.div_ceil(64);
         // Per point, the points whose distance to it fits side ab, and side ac (never the point itself: the scan
@@ -1476,11 +1528,8 @@ pub fn median_point(points: &[Point3<f64>]) -> Option<Point3<f64>> {
     Some(Point3::from(c))
 }
 
-/// Lanes of [`CoarseCloud::nearest2`]'s single-precision running minima.
-const LANES32: usize = 8;
-
 /// The axis (0, 1 or 2) the points spread most on, the last of equals, and their least and greatest coordinate on
-/// it; coordinates that are NaN are passed over. What [`SortedCloud`] and [`CoarseCloud`] cut their points along.
+/// it; coordinates that are NaN are passed over. What [`SortedCloud`] cuts its points along.
 fn widest_axis<'a>(points: impl Iterator<Item = &'a Point3<f64>> + Clone) -> (usize, (f64, f64)) {
     let range = |c: usize| {
         points
@@ -1661,156 +1710,206 @@ impl SortedCloud {
     }
 }
 
-/// A frame's points in single precision, for the boot's coarse search: it ranks rotations on distances capped
-/// at `cap` (120 mm), for which single precision (coordinates to a micrometre at 10 m) is plenty and fits twice as
-/// many lanes as double precision; the ICP's nearest point stays in double precision.
-///
-/// The points are sorted into slabs along the axis they spread most on, each slab a little wider than the cap,
-/// so a query scans only its own slab and the two beside it: the few points within the cap of it are all there,
-/// and a point any farther off along that axis has a squared distance over the cap's in single precision too,
-/// whose capped value is the cap either way. The capped distance is therefore the full scan's to the bit; the
-/// scan over every point for each of 24 markers under 600 rotations was the largest part of a boot.
-struct CoarseCloud {
-    x: Vec<f32>,
-    y: Vec<f32>,
-    z: Vec<f32>,
-    /// The axis the slabs cut (0, 1 or 2), the start of the first slab on it, and the slabs' width.
-    axis: usize,
-    origin: f64,
-    width: f64,
-    /// For each slab index plus one that a query can take, the run of sorted points it scans (from the start of
-    /// the first of [`scanned_slabs`] to the end of the last), worked out once here rather than per query.
-    /// With each run, the box around its points, as (least, greatest) single-precision coordinate per axis (see
-    /// `nearest2_capped`); the two read in one look-up.
-    runs: Vec<(usize, usize, SlabBox)>,
-    /// The number of slabs plus one, as a float: the bound a query's slab position must stay under.
-    past_last: f64,
-    cap2: f32,
+/// A grid of cubes relative to a frame's centre: their side, its first cell on each axis and its cells along
+/// each. The model's is the smallest of cubes of [`COARSE_SIDE`] holding every query of the coarse search (see
+/// [`CoarseCloud`]), or of cubes twice, four times... as wide when that would be over [`MAX_CELLS`] cells (a
+/// template with a marker far from the others).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct CoarseGrid {
+    side: f64,
+    first: [i64; 3],
+    dims: [usize; 3],
 }
 
-/// The (least, greatest) single-precision coordinate on each axis of the points a [`CoarseCloud`] query scans.
-type SlabBox = [(f32, f32); 3];
+/// The coarse grid's cells at most (4 bytes a cell for every boot).
+const MAX_CELLS: usize = 1 << 16;
 
-/// The first and last of `slabs` slabs a [`CoarseCloud`] query scans, for its slab's index plus one `s` (0 for a
-/// query just before the first slab): its own slab and the two beside it, as far as they exist. The query and the
-/// boxes made for it must agree on these.
-fn scanned_slabs(s: usize, slabs: usize) -> (usize, usize) {
-    (s.saturating_sub(2), s.min(slabs - 1))
-}
-
-/// Slabs at most, whatever the spread of the points (a far ghost widens them instead).
-const MAX_SLABS: usize = 4096;
-
-impl CoarseCloud {
-    fn new(points: &[Point3<f64>], cap: f64) -> CoarseCloud {
-        let (axis, (lo, hi)) = widest_axis(points.iter());
-        let (origin, span) = if lo.is_finite() && hi.is_finite() {
-            (lo, hi - lo)
-        } else {
-            (0.0, 0.0)
-        };
-        // A margin over the cap, so that rounding in the slab arithmetic can never put a point within the cap two
-        // slabs away (a millimetre, against errors of a micrometre at 10 m).
-        let width = (cap + 1.0).max(span / MAX_SLABS as f64);
-        let slabs = ((span / width) as usize + 1).min(MAX_SLABS + 1);
-        let slab_of = |v: f64| (((v - origin) / width) as usize).min(slabs - 1);
-        let mut order: Vec<usize> = (0..points.len()).collect();
-        order.sort_by_key(|&j| slab_of(points[j][axis]));
-        let mut start = vec![0usize; slabs + 1];
-        for &j in &order {
-            start[slab_of(points[j][axis]) + 1] += 1;
-        }
-        for s in 0..slabs {
-            start[s + 1] += start[s];
-        }
-        // Padded with whole lanes of points too far away to ever be within the cap, so that a scan may run on
-        // to the next lane boundary past any slab.
-        let len = points.len() + LANES32;
-        let coord = |c: usize| {
-            (0..len)
-                .map(|k| order.get(k).map_or(1e18, |&j| points[j][c] as f32))
-                .collect()
-        };
-        let (x, y, z): (Vec<f32>, Vec<f32>, Vec<f32>) = (coord(0), coord(1), coord(2));
-        // `f32::min` and `max` pass over a NaN coordinate, as the scan does (a NaN distance is never the least).
-        let runs = (0..slabs + 2)
-            .map(|s| {
-                let (first, last) = scanned_slabs(s, slabs);
-                let run = start[first]..start[last + 1];
-                let bounds = [&x, &y, &z].map(|c| {
-                    c[run.clone()]
-                        .iter()
-                        .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
-                            (lo.min(v), hi.max(v))
-                        })
-                });
-                (run.start, run.end, bounds)
-            })
-            .collect();
-        CoarseCloud {
-            x,
-            y,
-            z,
-            axis,
-            origin,
-            width,
-            runs,
-            past_last: (slabs + 1) as f64,
-            cap2: (cap * cap) as f32,
+impl CoarseGrid {
+    /// The grid of the cells `offsets` fall in, and each offset's cell in it, by the index
+    /// [`CoarseGrid::cell`] gives.
+    fn of(offsets: &[Vector3<f64>]) -> (CoarseGrid, Vec<u32>) {
+        // An offset with a coordinate that is not finite makes a query no point is near (its distances are
+        // infinite or NaN, the cap's either way), whatever cell it scans: it is given the first.
+        let finite = |v: &Vector3<f64>| v.iter().all(|c| c.is_finite());
+        let mut side = COARSE_SIDE;
+        loop {
+            let cell_of = |v: &Vector3<f64>| [0, 1, 2].map(|c| (v[c] / side).floor() as i64);
+            let (mut lo, mut hi) = ([0i64; 3], [0i64; 3]);
+            for (k, v) in offsets.iter().filter(|v| finite(v)).enumerate() {
+                let e = cell_of(v);
+                for c in 0..3 {
+                    (lo[c], hi[c]) = if k == 0 {
+                        (e[c], e[c])
+                    } else {
+                        (lo[c].min(e[c]), hi[c].max(e[c]))
+                    };
+                }
+            }
+            let dims = [0, 1, 2].map(|c| (hi[c].saturating_sub(lo[c]) as usize).saturating_add(1));
+            if dims.iter().fold(1usize, |a, &d| a.saturating_mul(d)) > MAX_CELLS {
+                side *= 2.0;
+                continue;
+            }
+            let grid = CoarseGrid {
+                side,
+                first: lo,
+                dims,
+            };
+            let index = offsets
+                .iter()
+                .map(|v| {
+                    if !finite(v) {
+                        return 0;
+                    }
+                    let e = cell_of(v);
+                    grid.cell([0, 1, 2].map(|c| (e[c] - lo[c]) as usize)) as u32
+                })
+                .collect();
+            return (grid, index);
         }
     }
 
-    /// Squared distance from `q` to the nearest point, in single precision, or the cap's square when there is
-    /// none within the cap.
-    fn nearest2_capped(&self, q: &Point3<f64>) -> f64 {
-        let v = (q[self.axis] - self.origin) / self.width;
-        // Slabs s - 1, s and s + 1 (as far as they exist) hold every point within the cap along the axis.
-        let cap2 = f64::from(self.cap2);
-        if !(v > -1.0 && v < self.past_last) {
-            return cap2;
-        }
-        // The slab's index plus one, so that slab -1 is 0; under 4098, so through `u32`, whose conversion is
-        // the cheaper.
-        let s = (v + 1.0) as u32 as usize;
-        let (from, to, [bx, by, bz]) = self.runs[s];
-        if from >= to {
-            return cap2;
-        }
-        let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
-        // Most queries (a rotation far from right puts most markers away from the body) have no point within the
-        // cap. The squared distance to the box around the scanned points, computed as the scan computes one, is a
-        // lower bound of every point's to the bit: a point's offset on each axis is at least the box's, and
-        // rounding keeps that order through the differences, squares and sums. When it reaches the cap, so does
-        // every point's, and the answer is the cap's, as the scan's would be (the points a lane runs on to past
-        // the slabs are beyond the cap already).
-        let gap = |q: f32, (lo, hi): (f32, f32)| {
-            let (below, above) = (lo - q, q - hi);
-            let g = if below > above { below } else { above };
-            if g > 0.0 { g } else { 0.0 }
+    fn cells(&self) -> usize {
+        self.dims.iter().product()
+    }
+
+    /// The index of the cell at `at` (counted from the first on each axis).
+    fn cell(&self, at: [usize; 3]) -> usize {
+        (at[0] * self.dims[1] + at[1]) * self.dims[2] + at[2]
+    }
+}
+
+/// A frame's points in single precision, for the boot's coarse search: it ranks rotations on distances capped
+/// at the cap (120 mm), for which single precision (coordinates to a micrometre at 10 m) is plenty; the ICP's
+/// nearest point stays in double precision.
+///
+/// The points are listed in the cells of a grid of cubes about the frame's centre: a cell lists every point within
+/// the cap (and a margin for rounding) of its cube, so a query scans only its own cell's few points, and a query
+/// in a cell listing none is answered with the cap at once. A point not listed in the query's cell is farther
+/// than the cap from it, and its squared distance, in single precision too, at least the cap's, whose capped
+/// value is the cap either way; the least of the others is the same whatever order they are met in (a NaN
+/// distance is never the least, and a NaN query finds none). So the capped distance is the full scan's to the
+/// bit. The scan over every point for each of 24 markers under 600 rotations was the largest part of a boot, and
+/// slabs cut along one axis still scanned a dozen points for most queries; a cell lists a few.
+///
+/// A query's cell comes with it: the model's offsets of the search's rotated markers from the centre are the
+/// same for every boot, and so is the cell each falls in, rounded down on each axis ([`BodyModel`]'s
+/// `grid_cells`). The grid is the model's, the cells those offsets fall in, laid out from the frame's centre, so
+/// a query is in its cell (up to the rounding of the sum, which the margin covers), and no coordinate of it is
+/// converted nor any bound tested per query; a point too far from every query is listed in no cell.
+struct CoarseCloud {
+    /// Cell e lists `points[start[e]..start[e + 1]]`.
+    start: Vec<u32>,
+    points: Vec<[f32; 3]>,
+    cap2: f32,
+}
+
+impl CoarseCloud {
+    fn new(
+        points: &[Point3<f64>],
+        centre: &Point3<f64>,
+        cap: f64,
+        grid: &CoarseGrid,
+    ) -> CoarseCloud {
+        let cap2 = (cap * cap) as f32;
+        let total = grid.cells();
+        // The points in single precision, those with a coordinate that is not finite left out: a distance to
+        // them is NaN or infinite, never under the cap nor the least. (With a centre that is not finite every
+        // query is NaN, and finds none.)
+        let single: Vec<[f32; 3]> = if (0..3).all(|c| centre[c].is_finite()) {
+            points
+                .iter()
+                .map(|p| [p.x as f32, p.y as f32, p.z as f32])
+                .filter(|p| p.iter().all(|c| c.is_finite()))
+                .collect()
+        } else {
+            Vec::new()
         };
-        let (gx, gy, gz) = (gap(qx, bx), gap(qy, by), gap(qz, bz));
-        if gx * gx + gy * gy + gz * gz >= self.cap2 {
-            return cap2;
-        }
-        let lanes = (to - from).div_ceil(LANES32) * LANES32;
-        let mut best = [f32::INFINITY; LANES32];
-        let range = from..from + lanes;
-        // Whole lanes as arrays, so that the three runs are walked in step without a test per chunk.
-        let (xc, _) = self.x[range.clone()].as_chunks::<LANES32>();
-        let (yc, _) = self.y[range.clone()].as_chunks::<LANES32>();
-        let (zc, _) = self.z[range].as_chunks::<LANES32>();
-        for ((xs, ys), zs) in xc.iter().zip(yc).zip(zc) {
-            for l in 0..LANES32 {
-                let (dx, dy, dz) = (xs[l] - qx, ys[l] - qy, zs[l] - qz);
-                let d = dx * dx + dy * dy + dz * dz;
-                best[l] = if d < best[l] { d } else { best[l] };
+        // A margin over the cap for rounding: a millimetre, and a part in 10⁵ of the largest coordinate (single
+        // precision rounds each to a part in 10⁷), so that a point not listed in a query's cell is beyond the cap
+        // in single precision too.
+        let size = single
+            .iter()
+            .flatten()
+            .fold(centre.coords.abs().max(), |a, &c| a.max(f64::from(c).abs()));
+        let reach = cap + 1.0 + 1e-5 * size;
+        // Each point's block of cells within `reach` along each axis, and of those the cells whose cube is within
+        // `reach` of it, as (cell, point): then sorted into the cells by counting.
+        let cell_range = |v: f64, c: usize| -> Option<(usize, usize)> {
+            let cell = |w: f64| ((w / grid.side).floor() as i64).saturating_sub(grid.first[c]);
+            let (from, to) = (cell(v - reach), cell(v + reach));
+            (to >= 0 && from < grid.dims[c] as i64)
+                .then(|| (from.max(0) as usize, (to as usize).min(grid.dims[c] - 1)))
+        };
+        let gap = |v: f64, c: usize, k: usize| {
+            let low = (grid.first[c] + k as i64) as f64 * grid.side;
+            (low - v).max(v - (low + grid.side)).max(0.0)
+        };
+        let mut entries: Vec<(u32, u32)> = Vec::with_capacity(64 * single.len());
+        for (j, p) in single.iter().enumerate() {
+            let v = [0, 1, 2].map(|c| f64::from(p[c]) - centre[c]);
+            let (Some(ra), Some(rb), Some(rc)) = (
+                cell_range(v[0], 0),
+                cell_range(v[1], 1),
+                cell_range(v[2], 2),
+            ) else {
+                continue;
+            };
+            for a in ra.0..=ra.1 {
+                let ga = gap(v[0], 0, a);
+                for b in rb.0..=rb.1 {
+                    let gb = gap(v[1], 1, b);
+                    for c in rc.0..=rc.1 {
+                        let gc = gap(v[2], 2, c);
+                        if ga * ga + gb * gb + gc * gc < reach * reach {
+                            entries.push((grid.cell([a, b, c]) as u32, j as u32));
+                        }
+                    }
+                }
             }
         }
-        // Halving the lanes pairwise instead of folding them one by one: three dependent steps instead of
-        // seven, once per query. The lanes never hold a NaN, so the least value is the same in any order.
-        let min = |a: f32, b: f32| if b < a { b } else { a };
-        let h: [f32; 4] = std::array::from_fn(|l| min(best[l], best[l + 4]));
-        let least = f64::from(min(min(h[0], h[2]), min(h[1], h[3])));
+        // Counted into each cell's entry, summed up to and including it (its end), then each point put before the
+        // end of its cell, which moves back to the cell's start (a cell's points in reverse, as good for a least).
+        let mut start = vec![0u32; total + 1];
+        for &(cell, _) in &entries {
+            start[cell as usize] += 1;
+        }
+        for c in 1..total {
+            start[c] += start[c - 1];
+        }
+        start[total] = entries.len() as u32;
+        let mut listed = vec![[0.0f32; 3]; entries.len()];
+        for &(cell, j) in &entries {
+            start[cell as usize] -= 1;
+            listed[start[cell as usize] as usize] = single[j as usize];
+        }
+        CoarseCloud {
+            start,
+            points: listed,
+            cap2,
+        }
+    }
+
+    /// Squared distance from `centre + offset` to the nearest point, in single precision, or the cap's square
+    /// when there is none within the cap; `cell` is the model's cell of `offset` (see [`CoarseCloud`]).
+    // Inlined: it is called some 14,000 times a boot and does little when the cell lists nothing.
+    #[inline(always)]
+    fn nearest2_capped(&self, centre: &Point3<f64>, offset: &Vector3<f64>, cell: u32) -> f64 {
+        let cap2 = f64::from(self.cap2);
+        let e = cell as usize;
+        let (from, to) = (self.start[e] as usize, self.start[e + 1] as usize);
+        if from == to {
+            return cap2;
+        }
+        let q = centre + offset;
+        let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
+        let mut best = f32::INFINITY;
+        for p in &self.points[from..to] {
+            let (dx, dy, dz) = (p[0] - qx, p[1] - qy, p[2] - qz);
+            let d = dx * dx + dy * dy + dz * dz;
+            best = if d < best { d } else { best };
+        }
+        let least = f64::from(best);
         if least < cap2 { least } else { cap2 }
     }
 }
@@ -1881,22 +1980,38 @@ mod tests {
         let mut next = crate::registration::test_sequence(0x2545_f491_4f6c_dd1d);
         for case in 0..40 {
             let m = 3 + case % 37;
-            let points: Vec<Point3<f64>> = (0..m)
+            let mut points: Vec<Point3<f64>> = (0..m)
                 .map(|_| Point3::new(600.0 * next(), 400.0 * next(), 900.0 + 1800.0 * next()))
                 .collect();
-            let cap = 120.0f64;
+            // Now and then a point with a NaN coordinate, or a ghost far from every query.
+            if case % 5 == 4 {
+                points[m / 2].y = f64::NAN;
+            }
+            if case % 7 == 6 {
+                points[0] = Point3::new(4e5, -3e5, 2e5);
+            }
+            let cap = COARSE_CAP;
             let cap2 = cap * cap;
-            let coarse = CoarseCloud::new(&points, cap);
+            let centre = median_point(&points).unwrap();
+            // Half anywhere, half within a few centimetres of a point (where the cap does not decide).
+            let queries: Vec<Point3<f64>> = (0..200)
+                .map(|k| {
+                    if k % 2 == 0 {
+                        Point3::new(900.0 * next(), 700.0 * next(), 900.0 + 2600.0 * next())
+                    } else {
+                        let near = points[((next() + 0.5) * m as f64) as usize % m];
+                        near + Vector3::new(next(), next(), next()) * 200.0
+                    }
+                })
+                .collect();
+            // The grid of the queries' cells, as a model's is of its search's: every query in it.
+            let offsets: Vec<Vector3<f64>> = queries.iter().map(|q| q - centre).collect();
+            let (grid, cells) = CoarseGrid::of(&offsets);
+            let coarse = CoarseCloud::new(&points, &centre, cap, &grid);
             let sorted = SortedCloud::new(points.iter().copied());
             let mut within = 0;
-            for k in 0..200 {
-                // Half anywhere, half within a few centimetres of a point (where the cap does not decide).
-                let q = if k % 2 == 0 {
-                    Point3::new(900.0 * next(), 700.0 * next(), 900.0 + 2600.0 * next())
-                } else {
-                    let near = points[((next() + 0.5) * m as f64) as usize % m];
-                    near + Vector3::new(next(), next(), next()) * 200.0
-                };
+            for (k, q) in queries.iter().enumerate() {
+                let q = *q;
                 let d2: Vec<f64> = points.iter().map(|p| (p - q).norm_squared()).collect();
                 let (mut at, mut least) = (usize::MAX, f64::INFINITY);
                 for (j, &d) in d2.iter().enumerate() {
@@ -1920,7 +2035,10 @@ mod tests {
                     assert_eq!(capped(&all), least.min(cut * cut), "cut {cut}");
                     assert_eq!(capped(&keep), kept_least.min(cut * cut), "cut {cut}");
                 }
-                let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
+                // The coarse search's query: an offset from the centre, in its cell of the grid.
+                let (offset, cell) = (offsets[k], cells[k]);
+                let at = centre + offset;
+                let (qx, qy, qz) = (at.x as f32, at.y as f32, at.z as f32);
                 let scan = points
                     .iter()
                     .map(|p| {
@@ -1928,10 +2046,13 @@ mod tests {
                         dx * dx + dy * dy + dz * dz
                     })
                     .fold(f32::INFINITY, |a, b| if b < a { b } else { a });
-                assert_eq!(coarse.nearest2_capped(&q), f64::from(scan).min(cap2));
+                assert_eq!(
+                    coarse.nearest2_capped(&centre, &offset, cell),
+                    f64::from(scan).min(cap2)
+                );
                 within += usize::from(f64::from(scan) < cap2);
             }
-            // The queries near the points are mostly within the cap: the slabs decide those.
+            // The queries near the points are mostly within the cap: the cells decide those.
             assert!(
                 within >= 60,
                 "case {case}: only {within} queries within the cap"
