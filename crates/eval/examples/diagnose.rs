@@ -60,8 +60,8 @@ fn main() {
         },
         ..AutoOptions::default()
     };
-    // DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check,refit,pose_free switches those passes off, to see what
-    // they change.
+    // DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check,refit,pose_free switches those passes off, to
+    // see what they change.
     let off = std::env::var("DIAG_OFF").unwrap_or_default();
     let options = AutoOptions {
         swap_chains: options.swap_chains.filter(|_| !off.contains("swap_chains")),
