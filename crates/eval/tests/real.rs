@@ -228,6 +228,30 @@ fn a_t_pose_template_names_the_hanging_arms_of_the_walk() {
         );
         assert_accuracy(&e, floor, "walk");
     }
+    // The quality report says which names came from the distances alone: the arms'.
+    let mut walk = load(
+        "opensim-models--Pipelines__Gait2392_Simbody__subject01_walk1.trc",
+        usize::MAX,
+    );
+    walk.labels = (0..walk.markers()).map(|k| format!("*{k}")).collect();
+    let template = template_of("opensim-models--Pipelines__Gait2392_Simbody__subject01_static.trc");
+    let (_, report) = label::auto::label(&walk, &template, &label::auto::AutoOptions::default());
+    for arm in ["R.Elbow", "L.Elbow", "R.Wrist.Med", "L.Wrist.Lat"] {
+        assert!(
+            report.named_by_distances.iter().any(|m| m == arm),
+            "{:?}",
+            report.named_by_distances
+        );
+    }
+    assert!(
+        report.named_by_distances.iter().all(|m| m.contains("Elbow")
+            || m.contains("Wrist")
+            || m.contains("Bicep")
+            || m.contains("Acromium")),
+        "{:?}",
+        report.named_by_distances
+    );
+    assert!(report.summary().contains("rigid distances alone"));
 }
 
 /// A template from a static trial has markers taken off before the motion trials (HC002D's static has 15 the turn

@@ -142,6 +142,9 @@ pub struct Labelling {
     /// With a standing template: the second labelling, with the template refitted from the first
     /// ([`crate::refit`]), and which of the two was kept; `None` when the trial was labelled once.
     pub refit: Option<RefitOutcome>,
+    /// Template markers (indices) that fragments were named as by the distances the trial shows rigid alone,
+    /// where the template holds them in another pose ([`crate::pose_free`]): names a user may want to look at.
+    pub named_by_distances: Vec<u32>,
 }
 
 /// How a standing template's second labelling went ([`assign_with_model`]).
@@ -383,6 +386,8 @@ fn assign_once(
         };
     }
     let mut checked_with = None;
+    // Fragments named by the distances alone ([`crate::pose_free`]).
+    let mut by_distances: Vec<usize> = Vec::new();
     if tracked.boot_frame.is_some() && !frag_names.is_empty() {
         // The template's rigid pairs, as this trial shows them.
         let refined = options
@@ -416,27 +421,31 @@ fn assign_once(
         );
         // Markers a standing template holds in another pose, then names continuing the fragments they were given;
         // again after the local search, which judges them by the template's pose and can withdraw them.
-        let pose_free = |frag_names: &mut Vec<Option<u32>>, before_search: bool| {
-            if let Some(po) = options.pose_free.as_ref().filter(|_| standing)
-                && crate::pose_free::name_unseen(
+        let pose_free =
+            |frag_names: &mut Vec<Option<u32>>, before_search: bool, by: &mut Vec<usize>| {
+                let Some(po) = options.pose_free.as_ref().filter(|_| standing) else {
+                    return;
+                };
+                let named = crate::pose_free::name_unseen(
                     model,
                     &obs,
                     &frag_obs,
                     frag_names,
                     before_search,
                     po,
-                ) > 0
-            {
-                crate::tracking::name_leftovers_in(
-                    model,
-                    &obs,
-                    &frag_obs,
-                    frag_names,
-                    &options.leftovers,
                 );
-            }
-        };
-        pose_free(&mut frag_names, true);
+                if !named.is_empty() {
+                    by.extend(named);
+                    crate::tracking::name_leftovers_in(
+                        model,
+                        &obs,
+                        &frag_obs,
+                        frag_names,
+                        &options.leftovers,
+                    );
+                }
+            };
+        pose_free(&mut frag_names, true, &mut by_distances);
         // Knots the passes above leave (a wrong name blocking the right fragment), then names for what they free.
         if let Some(co) = &options.consistency
             && crate::consistency::improve_in(model, &obs, &frag_obs, &mut frag_names, co) > 0
@@ -449,7 +458,7 @@ fn assign_once(
                 &options.leftovers,
             );
         }
-        pose_free(&mut frag_names, false);
+        pose_free(&mut frag_names, false, &mut by_distances);
         if let Some(sc) = &options.swap_chains {
             crate::swap_chains::swap_chains_in(model, &obs, &frag_obs, &mut frag_names, sc);
         }
@@ -477,6 +486,11 @@ fn assign_once(
             }
         }
     }
+    // The markers some of whose fragments the distances alone named and still hold that name.
+    let mut named_by_distances: Vec<u32> =
+        by_distances.iter().filter_map(|&g| frag_names[g]).collect();
+    named_by_distances.sort_unstable();
+    named_by_distances.dedup();
     let seconds = started.elapsed().as_secs_f64();
     // Swaps: consecutive fragments of one trajectory, split at a jump, that got two different names.
     let mut swaps = Vec::new();
@@ -538,6 +552,7 @@ fn assign_once(
             relabelled,
             seconds,
             refit: None,
+            named_by_distances,
         },
         checked_with,
     )

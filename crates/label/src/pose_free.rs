@@ -109,8 +109,8 @@ fn spread<T: Copy>(v: &[T], samples: usize) -> impl Iterator<Item = T> + '_ {
 
 /// Names unnamed fragments (`names`, indexed by fragment; `frag_obs` each fragment's observations) as markers the
 /// labelling held in fewer than `unseen_share` of the frames, by the distances the trial shows rigid (see the
-/// module's text); `before_search`: called before the local search (see `before_search_far_mm`). Returns how many
-/// fragments got a name.
+/// module's text); `before_search`: called before the local search (see `before_search_far_mm`). Returns the
+/// fragments it named.
 pub fn name_unseen(
     model: &BodyModel,
     obs: &Observations,
@@ -118,11 +118,11 @@ pub fn name_unseen(
     names: &mut [Option<u32>],
     before_search: bool,
     opts: &PoseFreeOptions,
-) -> usize {
+) -> Vec<usize> {
     let n = model.len();
     let frames = obs.frames;
     if n == 0 || frames == 0 {
-        return 0;
+        return Vec::new();
     }
     let mut holder = vec![usize::MAX; frames * n];
     let mut held = vec![0usize; n];
@@ -141,7 +141,7 @@ pub fn name_unseen(
         .filter(|&g| names[g].is_none() && frag_obs[g].len() >= opts.min_frames.max(1))
         .collect();
     if unseen.is_empty() || cands.is_empty() {
-        return 0;
+        return Vec::new();
     }
     let u = unseen.len();
     // The template's distance between two markers and how far a rigid distance may be from it.
@@ -411,7 +411,7 @@ pub fn name_unseen(
         settled.push((most as f64 / seen[c] as f64, most, c, x));
     }
     settled.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)).then(a.2.cmp(&b.2)));
-    let mut got = 0;
+    let mut got = Vec::new();
     for (_, _, c, x) in settled {
         let (g, i) = (cands[c], unseen[x]);
         if frag_obs[g]
@@ -424,7 +424,7 @@ pub fn name_unseen(
             holder[f * n + i] = k;
         }
         names[g] = Some(i as u32);
-        got += 1;
+        got.push(g);
     }
     got
 }

@@ -74,6 +74,10 @@ pub struct Report {
     /// ([`crate::refit`]); absent when the trial was labelled once.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refit: Option<RefitOutcome>,
+    /// Markers named on some fragments by the distances the trial shows rigid alone, where the template (a
+    /// standing one) holds them in another pose ([`crate::pose_free`]); absent when there are none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub named_by_distances: Vec<String>,
     pub suspected_swaps: Vec<Swap>,
     pub relabelled: Vec<Relabel>,
     pub segment_violations: Vec<SegmentViolation>,
@@ -198,6 +202,11 @@ pub fn build(made: &BodyModel, checked: &BodyModel, out: &Trial, labelling: &Lab
         boots_accepted: labelling.tracked.boots_accepted,
         reboots: labelling.tracked.reboots.clone(),
         refit: labelling.refit,
+        named_by_distances: labelling
+            .named_by_distances
+            .iter()
+            .map(|&i| made.names[i as usize].clone())
+            .collect(),
         suspected_swaps: labelling.swaps.clone(),
         relabelled: labelling.relabelled.clone(),
         segment_violations,
@@ -264,6 +273,13 @@ impl Report {
                 } else {
                     "refitted from this trial's motion and labelled again, but the first labelling fits its shape better and is kept"
                 }
+            );
+        }
+        if !self.named_by_distances.is_empty() {
+            let _ = writeln!(
+                s,
+                "named by their rigid distances alone, as the template holds them in another pose: {}",
+                self.named_by_distances.join(", ")
             );
         }
         let _ = writeln!(s, "{} points left unlabelled", self.unlabelled_points);
