@@ -669,31 +669,56 @@ pub fn jump_threshold(trial: &Trial, floor: f64) -> f64 {
     let mut acc = Vec::with_capacity(frames.saturating_sub(2).div_ceil(stride) * nt);
     // Frame by frame, the trial's own order (it is stored frame-major): walking one trajectory at a time jumped a
     // whole frame's worth of memory for every value. The same values in another order, and the percentile below
-    // (an element of a total order) does not depend on the order.
+    // (an element of a total order) does not depend on the order. The three frames are read as rows of the
+    // points, side by side (the same points `get` returns, without an index and its bounds per value).
+    let points = trial.points();
     for f in (2..frames).step_by(stride) {
-        for t in 0..nt {
-            if let (Some(a), Some(b), Some(c)) =
-                (trial.get(f, t), trial.get(f - 1, t), trial.get(f - 2, t))
-            {
-                acc.push((a.coords - 2.0 * b.coords + c.coords).norm().to_bits());
+        let row = |f: usize| &points[f * nt..(f + 1) * nt];
+        for ((a, b), c) in row(f).iter().zip(row(f - 1)).zip(row(f - 2)) {
+            if let (Some(a), Some(b), Some(c)) = (a, b, c) {
+                acc.push(total_order_key(
+                    (a.coords - 2.0 * b.coords + c.coords).norm(),
+                ));
             }
         }
     }
     if acc.is_empty() {
         return floor;
     }
-    // The element a full sort would put there (a total order has one), without sorting up to 50 000 values.
-    // Norms are never negative, and `total_cmp` orders floats with a clear sign bit as their bits order as
-    // unsigned integers: then the selection compares the bits (the same element), else the floats themselves.
     let at = ((acc.len() - 1) as f64 * 0.99) as usize;
-    // (The values are kept as their bits.)
-    let q99 = if acc.iter().all(|&x| x >> 63 == 0) {
-        f64::from_bits(*acc.select_nth_unstable(at).1)
-    } else {
-        let mut floats: Vec<f64> = acc.iter().map(|&x| f64::from_bits(x)).collect();
-        *floats.select_nth_unstable_by(at, f64::total_cmp).1
-    };
+    let q99 = from_total_order_key(key_at(&acc, at));
     floor.max(3.0 * q99)
+}
+
+/// The key a sort of `keys` (not empty) would put at `at`: the least of the `len - at` greatest (a multiset's, so
+/// the same value whichever equal ones are kept), found with a min-heap of that many. For the 99th percentile
+/// that is a hundredth of the values, which most values only compare against its top; a selection over all of
+/// them moved each one several times.
+fn key_at(keys: &[u64], at: usize) -> u64 {
+    let keep = keys.len() - at;
+    let mut top: std::collections::BinaryHeap<std::cmp::Reverse<u64>> =
+        std::collections::BinaryHeap::with_capacity(keep + 1);
+    for &x in keys {
+        if top.len() < keep {
+            top.push(std::cmp::Reverse(x));
+        } else if let Some(mut least) = top.peek_mut()
+            && x > least.0
+        {
+            *least = std::cmp::Reverse(x);
+        }
+    }
+    top.peek().map_or(0, |r| r.0)
+}
+
+/// A key whose unsigned order is `f64::total_cmp`'s (negative values, negative NaNs first, have every bit
+/// flipped; the others only the sign bit set), and back: one integer comparison per pair, for any floats.
+fn total_order_key(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 { !b } else { b | 1 << 63 }
+}
+
+fn from_total_order_key(k: u64) -> f64 {
+    f64::from_bits(if k >> 63 == 1 { k & !(1 << 63) } else { !k })
 }
 
 fn median(v: &mut [f64]) -> Option<f64> {
@@ -702,4 +727,48 @@ fn median(v: &mut [f64]) -> Option<f64> {
     }
     v.sort_by(f64::total_cmp);
     Some(v[v.len() / 2])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_keys_order_floats_as_total_cmp_and_pick_the_sorted_element() {
+        let mut v: Vec<f64> = (0..300).map(|i| ((i * 7919) % 257) as f64 * 0.37).collect();
+        v.extend([
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            1e-310,
+            -2.5,
+        ]);
+        for &x in &v {
+            assert_eq!(
+                from_total_order_key(total_order_key(x)).to_bits(),
+                x.to_bits()
+            );
+            for &y in &v {
+                assert_eq!(total_order_key(x).cmp(&total_order_key(y)), x.total_cmp(&y));
+            }
+        }
+        let keys: Vec<u64> = v.iter().map(|&x| total_order_key(x)).collect();
+        let mut sorted = v.clone();
+        sorted.sort_by(f64::total_cmp);
+        for at in [
+            0,
+            1,
+            7,
+            150,
+            keys.len() * 99 / 100,
+            keys.len() - 2,
+            keys.len() - 1,
+        ] {
+            let got = from_total_order_key(key_at(&keys, at));
+            assert_eq!(got.to_bits(), sorted[at].to_bits(), "at {at}");
+        }
+    }
 }
