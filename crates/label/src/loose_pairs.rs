@@ -66,9 +66,7 @@ pub fn drop_loose_pairs(
         if d.len() < opts.min_frames.max(2) {
             return None;
         }
-        let (lo, mid, hi) = deciles(&mut d);
-        let tol = tol.unwrap_or(8.0 + 0.06 * mid);
-        Some(hi - lo <= opts.spread * tol)
+        Some(judged_rigid(&mut d, tol, opts.spread))
     };
     // A pair one of whose markers is never named is judged by the other's ties to the first one's group: a wrist
     // that swings against the sacrum and the hip bones swings against the unnamed hip bone too.
@@ -118,6 +116,32 @@ pub fn drop_loose_pairs(
     Some((refined, dropped))
 }
 
+/// Whether distances `d` (their bits; not empty) stay within `spread` tolerances through the middle of their range
+/// (the 10th to the 90th percentile), the tolerance `tol` or, without one, one grown with the median.
+fn judged_rigid(d: &mut [u64], tol: Option<f64>, spread: f64) -> bool {
+    // With the tolerance given, the answer reads only the range between the deciles, which lies within the whole
+    // range: a pair whose whole range is within a finite limit is rigid without any selection (most pairs, on
+    // the benches 95 %). The deciles are elements of `d`, so at least its least and at most its greatest, in
+    // `total_cmp`'s order, which for floats with a clear sign bit is their bits' order (a NaN is the greatest,
+    // and fails the test). Within a finite limit every distance is finite, and a rounded difference never
+    // shrinks as the minuend grows or the subtrahend shrinks: `hi - lo <= max - min`.
+    if let Some(tol) = tol {
+        let limit = spread * tol;
+        let (least, most, bits) = d.iter().fold((u64::MAX, 0, 0), |(a, b, s), &x| {
+            (a.min(x), b.max(x), s | x)
+        });
+        if bits >> 63 == 0
+            && limit.is_finite()
+            && f64::from_bits(most) - f64::from_bits(least) <= limit
+        {
+            return true;
+        }
+    }
+    let (lo, mid, hi) = deciles(d);
+    let tol = tol.unwrap_or(8.0 + 0.06 * mid);
+    hi - lo <= spread * tol
+}
+
 /// The values at the 10th, 50th and 90th percentile positions (`len / 10`, `len / 2`, `len * 9 / 10`) of `d`
 /// sorted by `f64::total_cmp`, given as the values' bits; `d` is left partly ordered; not empty.
 ///
@@ -163,6 +187,43 @@ mod tests {
     use super::*;
     use crate::boot::RigidPair;
     use nalgebra::Point3;
+
+    #[test]
+    fn the_whole_range_test_agrees_with_the_deciles() {
+        // Distances with and without outliers, infinities and NaNs, judged against the sorted deciles.
+        for case in 0..400usize {
+            let len = 2 + case % 50;
+            let mut d: Vec<f64> = (0..len)
+                .map(|i| 100.0 + ((i * 37 + case * 11) % 23) as f64 * (case % 7) as f64 * 0.8)
+                .collect();
+            match case % 9 {
+                1 => d[len / 2] = 400.0,
+                2 => d[0] = f64::INFINITY,
+                3 => d[len - 1] = f64::NAN,
+                4 => d[len / 3] = -f64::NAN,
+                5 => d.iter_mut().for_each(|x| *x = f64::INFINITY),
+                _ => {}
+            }
+            for tol in [
+                Some(3.0),
+                Some(14.0),
+                Some(f64::INFINITY),
+                Some(f64::NAN),
+                None,
+            ] {
+                let mut sorted = d.clone();
+                sorted.sort_by(f64::total_cmp);
+                let (lo, mid, hi) = (sorted[len / 10], sorted[len / 2], sorted[len * 9 / 10]);
+                let want = hi - lo <= 2.0 * tol.unwrap_or(8.0 + 0.06 * mid);
+                let mut bits: Vec<u64> = d.iter().map(|x| x.to_bits()).collect();
+                assert_eq!(
+                    judged_rigid(&mut bits, tol, 2.0),
+                    want,
+                    "case {case}, {tol:?}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn the_deciles_are_those_of_the_sorted_distances() {
