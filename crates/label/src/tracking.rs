@@ -1526,6 +1526,15 @@ pub(crate) fn name_leftovers_in(
     let mut next_held = vec![NOT_HELD; frames * n];
     // The names given in the last round: only their columns of `prev_held` and `next_held` can have changed.
     let mut renamed: Vec<usize> = Vec::new();
+    // A fragment's candidate name (and its score) reads `holder` only in the frames of its own span and, for
+    // the continuity, up to the longest gap and one frame more beyond either end (the nearest held frame and
+    // the one before it; a name held farther away adds nothing); a round only fills slots of `holder` in the
+    // frames of the fragments it names. So a fragment none of whose reach meets the span of one named in the
+    // last round has the candidate it had then: kept (`cand_of`, with the spans of the last round's names in
+    // `named_spans`) rather than scored again for every free name, most of each round after the first.
+    let reach = opts.max_gap.max(opts.bridge_gap) + 2;
+    let mut cand_of: Vec<Option<(f64, usize)>> = vec![None; nf];
+    let mut named_spans: Vec<(usize, usize)> = Vec::new();
     for round in 0..4 {
         // For each frame and name, the last frame up to it and the first from it where the name is held. In the
         // first round for every name: one running row carried frame to frame and copied out, so each frame is one
@@ -1587,6 +1596,19 @@ pub(crate) fn name_leftovers_in(
             if names[g].is_some() || list.len() < opts.min_frames {
                 continue;
             }
+            if round > 0 {
+                let (f0, f1) = (list[0].0, list[list.len() - 1].0);
+                if named_spans
+                    .iter()
+                    .all(|&(a, b)| a > f1 + reach || b + reach < f0)
+                {
+                    if let Some((best, i)) = cand_of[g] {
+                        cands.push((best, g, i));
+                    }
+                    continue;
+                }
+            }
+            cand_of[g] = None;
             let step = (list.len() / 12).max(1);
             let sample: Vec<(usize, usize)> = list.iter().copied().step_by(step).collect();
             let (fm, km) = sample[sample.len() / 2];
@@ -1695,10 +1717,12 @@ pub(crate) fn name_leftovers_in(
             };
             let second = scored.get(1).map_or(f64::INFINITY, |s| s.0);
             if best < 1.0 && best < opts.margin * second {
+                cand_of[g] = Some((best, i));
                 cands.push((best, g, i));
             }
         }
         cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+        named_spans.clear();
         let mut got = 0;
         for (_, g, i) in cands {
             if !frag_obs[g]
@@ -1712,6 +1736,7 @@ pub(crate) fn name_leftovers_in(
             }
             names[g] = Some(i as u32);
             renamed.push(i);
+            named_spans.push((frag_obs[g][0].0, frag_obs[g][frag_obs[g].len() - 1].0));
             got += 1;
         }
         total += got;
