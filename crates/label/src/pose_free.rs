@@ -256,19 +256,16 @@ pub fn name_unseen(
         for (x, &i) in unseen.iter().enumerate() {
             let (mut checks, mut fails) = (0, 0);
             for (f, k) in spread(&frag_obs[g], 8) {
-                for &e in &model.pairs_of[i] {
-                    let pair = &model.pairs[e];
-                    let j = if pair.a == i { pair.b } else { pair.a };
-                    let h = holder[f * n + j];
-                    if h != usize::MAX {
-                        checks += 1;
-                        let d = (obs.points[k] - obs.points[h]).norm();
-                        fails += usize::from(
-                            (d - pair.mean_mm).abs()
-                                > opts.loose_mm + opts.loose_share * pair.mean_mm,
-                        );
-                    }
-                }
+                let (checked, failed) = crate::tracking::pair_checks(
+                    model,
+                    obs,
+                    &holder[f * n..(f + 1) * n],
+                    i,
+                    k,
+                    |pair| opts.loose_mm + opts.loose_share * pair.mean_mm,
+                );
+                checks += checked;
+                fails += failed;
             }
             if checks >= 2 && 2 * fails > checks {
                 anchored[c * u + x] = false;

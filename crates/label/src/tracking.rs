@@ -1386,6 +1386,32 @@ fn observed_in_gapped(list: &[(usize, usize)], f: usize) -> Option<usize> {
         .map(|x| list[x].1)
 }
 
+/// How many of marker `i`'s rigid pairs can be checked on observation `k` as `i` (their other marker held in the
+/// frame: `row` is the frame's holder per marker, `usize::MAX` for none), and how many of those are farther from
+/// the pair's mean distance than `limit` of the pair allows.
+#[inline]
+pub(crate) fn pair_checks(
+    model: &BodyModel,
+    obs: &Observations,
+    row: &[usize],
+    i: usize,
+    k: usize,
+    limit: impl Fn(&crate::boot::RigidPair) -> f64,
+) -> (usize, usize) {
+    let (mut checks, mut fails) = (0, 0);
+    for &e in &model.pairs_of[i] {
+        let pair = &model.pairs[e];
+        let other = if pair.a == i { pair.b } else { pair.a };
+        let h = row[other];
+        if h != usize::MAX {
+            checks += 1;
+            let d = (obs.points[h] - obs.points[k]).norm();
+            fails += usize::from((d - pair.mean_mm).abs() > limit(pair));
+        }
+    }
+    (checks, fails)
+}
+
 /// Options of [`name_leftovers`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct LeftoverOptions {
@@ -1671,17 +1697,10 @@ pub(crate) fn name_leftovers_in(
                 }
                 // Cheap tests at the middle frame first: the rigid pairs of the name (twice their tolerance, so a
                 // fit that would pass is never ruled out here), then the group's fit.
-                let (mut checks, mut fails) = (0, 0);
-                for &e in &model.pairs_of[i] {
-                    let pair = &model.pairs[e];
-                    let other = if pair.a == i { pair.b } else { pair.a };
-                    let h = holder[fm * n + other];
-                    if h != usize::MAX {
-                        checks += 1;
-                        let d = (obs.points[h] - obs.points[km]).norm();
-                        fails += usize::from((d - pair.mean_mm).abs() > 2.0 * pair.tol_mm);
-                    }
-                }
+                let (checks, fails) =
+                    pair_checks(model, obs, &holder[fm * n..(fm + 1) * n], i, km, |pair| {
+                        2.0 * pair.tol_mm
+                    });
                 let rigid = if checks >= 2 && 2 * fails > checks {
                     None
                 } else {
