@@ -37,6 +37,7 @@ use nalgebra::Point3;
 use trial::Trial;
 
 use crate::boot::BodyModel;
+use crate::float_order::{from_total_order_key, total_order_key};
 use crate::report::{Relabel, Report, Swap};
 use crate::template::Template;
 use crate::tracking::{NO_FRAGMENT, Observations, TrackOptions, Tracked, track, vote};
@@ -723,17 +724,6 @@ fn key_at(keys: &[u64], at: usize) -> u64 {
         }
     }
     top.peek().map_or(0, |r| r.0)
-}
-
-/// A key whose unsigned order is `f64::total_cmp`'s (negative values, negative NaNs first, have every bit
-/// flipped; the others only the sign bit set), and back: one integer comparison per pair, for any floats.
-fn total_order_key(x: f64) -> u64 {
-    let b = x.to_bits();
-    if b >> 63 == 1 { !b } else { b | 1 << 63 }
-}
-
-fn from_total_order_key(k: u64) -> f64 {
-    f64::from_bits(if k >> 63 == 1 { k & !(1 << 63) } else { !k })
 }
 
 fn median(v: &mut [f64]) -> Option<f64> {

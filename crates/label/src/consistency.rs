@@ -516,10 +516,7 @@ struct Kept {
 /// selection and a sort of what it picked, for the 2 or 8 kept of some 40 names, once per fragment visited and
 /// per chain.
 fn best_first(list: &mut Vec<(f64, usize)>, keep: usize) {
-    let key = |x: f64| {
-        let b = x.to_bits() as i64;
-        b ^ ((((b >> 63) as u64) >> 1) as i64)
-    };
+    let key = crate::float_order::total_order_key;
     // Whether x goes before y: a score above or below another as a number is so in the total order too; equal
     // ones (both zeros among them) and NaNs are told by the key, then by name.
     let before = |x: (f64, usize), y: (f64, usize)| {

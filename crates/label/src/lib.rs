@@ -24,6 +24,7 @@ pub mod boot;
 pub mod calibration;
 pub mod consistency;
 pub mod experiment;
+mod float_order;
 pub mod linking;
 pub mod loose_pairs;
 pub mod paper;
