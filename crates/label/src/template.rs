@@ -104,6 +104,11 @@ pub enum TemplateError {
         "template {path} is not a text (TOML) file; a template is made from a labelled trial with `swarmlabel calibrate TRIAL -o subject.toml`"
     )]
     NotText { path: std::path::PathBuf },
+    /// A text trial (TRC, CSV, TSV) given where a template belongs: it is not TOML.
+    #[error(
+        "template {path} is a trial, not a template; make a template from it with `swarmlabel calibrate {path} -o subject.toml`"
+    )]
+    Trial { path: std::path::PathBuf },
     #[error("writing template {path}: {cause}")]
     Write {
         path: std::path::PathBuf,
@@ -190,7 +195,19 @@ impl Template {
                 }
             }
         })?;
-        Self::parse(&text, Some(path))
+        Self::parse(&text, Some(path)).map_err(|e| {
+            let trial = path.extension().and_then(|x| x.to_str()).is_some_and(|x| {
+                ["trc", "csv", "tsv"]
+                    .iter()
+                    .any(|t| x.eq_ignore_ascii_case(t))
+            });
+            match e {
+                TemplateError::Parse { .. } if trial => TemplateError::Trial {
+                    path: path.to_path_buf(),
+                },
+                e => e,
+            }
+        })
     }
 
     /// The template as TOML text.
@@ -471,6 +488,25 @@ mod tests {
             err.contains("subject.toml") && err.contains("`up`"),
             "{err}"
         );
+    }
+
+    #[test]
+    fn a_trc_trial_given_as_the_template_says_to_calibrate_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("static.trc");
+        std::fs::write(
+            &path,
+            "PathFileType\t4\t(X/Y/Z)\tstatic.trc\nDataRate\tCameraRate\n",
+        )
+        .unwrap();
+        let err = Template::load(&path).unwrap_err();
+        assert!(matches!(err, TemplateError::Trial { .. }), "{err}");
+        assert!(err.to_string().contains("swarmlabel calibrate"), "{err}");
+        // A template with a syntax error keeps the parser's message, with its line.
+        let toml = dir.path().join("subject.toml");
+        std::fs::write(&toml, "format 1\n").unwrap();
+        let err = Template::load(&toml).unwrap_err().to_string();
+        assert!(err.contains("line 1"), "{err}");
     }
 
     #[test]
