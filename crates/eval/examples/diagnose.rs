@@ -4,7 +4,8 @@
 //! `cargo run --release -p swarmlabel-eval --example diagnose -- FILE [clean|soma] [none|yaw|so3] [SEED] [points]`
 //! (`DIAG_TEMPLATE=subject.toml` to label against a template instead of one calibrated from the trial;
 //! `DIAG_GAPS=1` for how far each lost run is from a kept run of its marker;
-//! `DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check,refit` to switch those passes off)
+//! `DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check,refit` to switch those passes off;
+//! `DIAG_BOOTS=K` (or a list of frames) to boot K frames spread over the trial alone and score each boot against the truth)
 
 use label::auto::{AutoOptions, InputKind, assign_with_model};
 use label::boot::BodyModel;
@@ -124,6 +125,16 @@ fn main() {
     timeline(&c, &l, &obs_cols, &names);
     if std::env::var("DIAG_GAPS").is_ok() {
         gaps(&c, &l.names, &names);
+    }
+    if let Ok(k) = std::env::var("DIAG_BOOTS") {
+        let frames = c.input.frames();
+        let list: Vec<usize> = match k.parse::<usize>() {
+            Ok(k) => (0..k.max(1))
+                .map(|a| (2 * a + 1) * frames / (2 * k.max(1)))
+                .collect(),
+            Err(_) => k.split(',').filter_map(|f| f.parse().ok()).collect(),
+        };
+        boots(&c, &model, &list);
     }
     println!(
         "{:>6} {:>6} {:>6} {:>5} {:>8} {:>8}",
@@ -279,4 +290,44 @@ fn gaps(c: &swarmlabel_eval::Corrupted, got: &[Option<u32>], names: &[String]) {
     println!(
         "lost observations by gap to a kept run of the same marker (40 = 40+, 999 = none): {hist:?}"
     );
+}
+
+/// With `DIAG_BOOTS=K` (or a list of frames, `DIAG_BOOTS=3,17,40`): boots K frames spread over the trial, each on its own, and prints what the boot says of
+/// itself (verified, score, accepted) beside what the truth says of it (markers right, wrong).
+fn boots(c: &swarmlabel_eval::Corrupted, model: &BodyModel, list: &[usize]) {
+    let (frames, cols) = (c.input.frames(), c.input.markers());
+    println!(
+        "{:>5} {:>6} {:>8} {:>8} {:>8} {:>5} {:>5}",
+        "frame", "points", "verified", "score", "accepted", "right", "wrong"
+    );
+    for &f in list.iter().filter(|&&f| f < frames) {
+        let here: Vec<usize> = (0..cols)
+            .filter(|&col| c.input.get(f, col).is_some())
+            .collect();
+        let points: Vec<_> = here
+            .iter()
+            .map(|&col| c.input.get(f, col).expect("kept above"))
+            .collect();
+        let Some(b) = label::boot::boot(model, &points, &label::boot::BootOptions::default())
+        else {
+            println!("{f:>5} {:>6} no boot", points.len());
+            continue;
+        };
+        let (mut right, mut wrong) = (0, 0);
+        for (i, a) in b.assignment.iter().enumerate() {
+            let Some(j) = *a else { continue };
+            if c.truth[f * cols + here[j]] == Some(i as u32) {
+                right += 1;
+            } else {
+                wrong += 1;
+            }
+        }
+        println!(
+            "{f:>5} {:>6} {:>8} {:>8.1} {:>8} {right:>5} {wrong:>5}",
+            points.len(),
+            b.verified,
+            b.score,
+            b.accepted
+        );
+    }
 }

@@ -278,6 +278,53 @@ pub fn track(model: &BodyModel, obs: &Observations, opts: &TrackOptions) -> Trac
     }
 }
 
+/// For each boot (a frame and its assignment, marker → point of the frame), how far the other boots agree with
+/// it: +1 for every fragment another boot gives the same name, −1 for every fragment it gives another name.
+///
+/// Boots of different frames are independent looks at the subject, and the truth is one labelling: right boots
+/// agree with each other wherever they see the same fragments, while wrong ones (a mirror, a limb's markers
+/// shifted by one) go wrong in ways of their own. Boots that share no fragment support nothing either way.
+fn fragment_support(obs: &Observations, boots: &[(usize, &[Option<usize>])]) -> Vec<i64> {
+    // Each boot's (fragment, marker) pairs, sorted by fragment for the merge below.
+    let named: Vec<Vec<(u32, usize)>> = boots
+        .iter()
+        .map(|(f, assignment)| {
+            let start = obs.frame(*f).start;
+            let mut v: Vec<(u32, usize)> = assignment
+                .iter()
+                .enumerate()
+                .filter_map(|(i, a)| {
+                    let g = obs.fragment[start + (*a)?];
+                    (g != NO_FRAGMENT).then_some((g, i))
+                })
+                .collect();
+            v.sort_unstable();
+            v
+        })
+        .collect();
+    let mut support = vec![0i64; boots.len()];
+    for a in 0..named.len() {
+        for b in a + 1..named.len() {
+            let (mut x, mut y, mut s) = (0, 0, 0i64);
+            while x < named[a].len() && y < named[b].len() {
+                let ((ga, ia), (gb, ib)) = (named[a][x], named[b][y]);
+                match ga.cmp(&gb) {
+                    std::cmp::Ordering::Less => x += 1,
+                    std::cmp::Ordering::Greater => y += 1,
+                    std::cmp::Ordering::Equal => {
+                        s += if ia == ib { 1 } else { -1 };
+                        x += 1;
+                        y += 1;
+                    }
+                }
+            }
+            support[a] += s;
+            support[b] += s;
+        }
+    }
+    support
+}
+
 /// A row's distance limit for its gate `g`, and the limit squared with a margin of a part in 10⁹ for rounding, as
 /// [`State::allow`] takes them: a point of the fragment already holding the name costs its distance times `bonus`,
 /// so none farther than `g / bonus` can come under the gate. One function for both scans, which must allow the same
@@ -339,6 +386,8 @@ impl State<'_> {
             .collect();
         picks.extend(extra);
         let mut best: Option<(usize, crate::boot::Boot)> = None;
+        // Every boot short of the entrance that a standing fallback could take, for the vote between them below.
+        let mut fallbacks: Vec<(usize, crate::boot::Boot)> = Vec::new();
         for (tried, f) in picks.into_iter().enumerate() {
             if tried >= k && best.as_ref().is_some_and(|b| b.1.accepted) {
                 break;
@@ -356,6 +405,9 @@ impl State<'_> {
             if bt.accepted {
                 self.first_boots.push((f, bt.assignment.clone()));
             }
+            if !bt.accepted && self.standing_fallback(f, &bt) {
+                fallbacks.push((f, bt.clone()));
+            }
             if better {
                 best = Some((f, bt));
             }
@@ -364,9 +416,25 @@ impl State<'_> {
             }
         }
         let (f, bt) = best?;
-        if !bt.accepted && !self.standing_fallback(f, &bt) {
-            return None;
-        }
+        let (f, bt) = if bt.accepted {
+            (f, bt)
+        } else {
+            // None reached the entrance: of the fallbacks, the one the others agree with most, by the fragments
+            // they name alike (see `fragment_support`); the lowest score among those as likely.
+            let support = fragment_support(
+                self.obs,
+                &fallbacks
+                    .iter()
+                    .map(|(f, b)| (*f, b.assignment.as_slice()))
+                    .collect::<Vec<_>>(),
+            );
+            let chosen = (0..fallbacks.len()).max_by(|&a, &b| {
+                (support[a], -fallbacks[a].1.score)
+                    .partial_cmp(&(support[b], -fallbacks[b].1.score))
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            })?;
+            fallbacks.swap_remove(chosen)
+        };
         self.accepted += 1;
         self.apply_boot(f, &bt.assignment, true);
         Some(f)
@@ -2188,6 +2256,26 @@ mod tests {
             o.start.push(o.points.len());
         }
         o
+    }
+
+    #[test]
+    fn the_fallback_boot_the_others_agree_with_is_supported_most() {
+        // Three fragments (0, 1, 2) seen in frames 0–2, and an anonymous point in frame 1.
+        let obs = obs_of(&[
+            &[(0.0, 0), (10.0, 1), (20.0, 2)],
+            &[(20.0, 2), (10.0, 1), (0.0, 0), (30.0, NO_FRAGMENT)],
+            &[(0.0, 0), (10.0, 1), (20.0, 2)],
+        ]);
+        // Frames 0 and 2 name the fragments alike (marker i on fragment i); frame 1 swaps markers 0 and 1 and
+        // puts marker 2 on the anonymous point, which supports nothing.
+        let right0: Vec<Option<usize>> = vec![Some(0), Some(1), Some(2)];
+        let swapped1: Vec<Option<usize>> = vec![Some(1), Some(2), Some(3)];
+        let right2: Vec<Option<usize>> = vec![Some(0), Some(1), None];
+        let support = fragment_support(&obs, &[(0, &right0), (1, &swapped1), (2, &right2)]);
+        // right0 agrees with right2 on two fragments and disagrees with swapped1 on two.
+        assert_eq!(support, vec![0, -4, 0]);
+        let alone = fragment_support(&obs, &[(1, &swapped1)]);
+        assert_eq!(alone, vec![0]);
     }
 
     #[test]
