@@ -3,6 +3,7 @@
 //!
 //! `cargo run --release -p swarmlabel-eval --example diagnose -- FILE [clean|soma] [none|yaw|so3] [SEED] [points]`
 //! (`DIAG_TEMPLATE=subject.toml` to label against a template instead of one calibrated from the trial;
+//! `DIAG_RENAME=LD1M0=LD1M` to read the truth's names as the template's, as `eval --rename` does;
 //! `DIAG_GAPS=1` for how far each lost run is from a kept run of its marker;
 //! `DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check,refit` to switch those passes off;
 //! `DIAG_BOOTS=K` (or a list of frames) to boot K frames spread over the trial alone and score each boot against the truth)
@@ -29,7 +30,20 @@ fn main() {
     };
     let seed = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
     let points = args.get(4).is_some_and(|s| s == "points");
-    let rec = mocap_io::load(std::path::Path::new(path)).expect("readable trial");
+    let mut rec = mocap_io::load(std::path::Path::new(path)).expect("readable trial");
+    // DIAG_RENAME=LD1M0=LD1M,RD1M0=RD1M reads the truth's names as the template's, as `eval --rename` does.
+    if let Ok(renames) = std::env::var("DIAG_RENAME") {
+        for r in renames.split(',') {
+            let Some((from, to)) = r.split_once('=') else {
+                continue;
+            };
+            for l in rec.trial.labels.iter_mut() {
+                if l.rsplit(':').next() == Some(from) {
+                    *l = to.to_owned();
+                }
+            }
+        }
+    }
     // DIAG_TEMPLATE=subject.toml labels against that template instead of one calibrated from the trial.
     let template = match std::env::var("DIAG_TEMPLATE") {
         Ok(t) => label::template::Template::load(&t).expect("readable template"),
@@ -314,20 +328,25 @@ fn boots(c: &swarmlabel_eval::Corrupted, model: &BodyModel, list: &[usize]) {
             continue;
         };
         let (mut right, mut wrong) = (0, 0);
+        let mut wrongs = Vec::new();
         for (i, a) in b.assignment.iter().enumerate() {
             let Some(j) = *a else { continue };
-            if c.truth[f * cols + here[j]] == Some(i as u32) {
+            let t = c.truth[f * cols + here[j]];
+            if t == Some(i as u32) {
                 right += 1;
             } else {
                 wrong += 1;
+                let truth = t.map_or("ghost", |t| model.names[t as usize].as_str());
+                wrongs.push(format!("{}<-{truth}", model.names[i]));
             }
         }
         println!(
-            "{f:>5} {:>6} {:>8} {:>8.1} {:>8} {right:>5} {wrong:>5}",
+            "{f:>5} {:>6} {:>8} {:>8.1} {:>8} {right:>5} {wrong:>5} {}",
             points.len(),
             b.verified,
             b.score,
-            b.accepted
+            b.accepted,
+            wrongs.join(" ")
         );
     }
 }
