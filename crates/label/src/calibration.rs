@@ -479,10 +479,13 @@ fn pair_stats(t: &Trial, frames: &[usize], trim: f64) -> Vec<PairStat> {
         if v.len() < 2 {
             continue;
         }
-        v.sort_by(f32::total_cmp);
+        // Two order statistics, each found by selection rather than by sorting the whole list (a sort of every
+        // pair's distances was half of calibrating an 84-marker walk). Under `total_cmp` the value of a rank is the
+        // same however the rest is ordered, so both are the sorted list's entries to the bit.
         let k = ((trim * v.len() as f64) as usize).min(v.len() - 1);
-        s.min = f64::from(v[k]);
-        s.max = f64::from(v[v.len() - 1 - k]);
+        let top = v.len() - 1 - k;
+        s.min = f64::from(*v.select_nth_unstable_by(k, f32::total_cmp).1);
+        s.max = f64::from(*v.select_nth_unstable_by(top, f32::total_cmp).1);
     }
     stats
 }
