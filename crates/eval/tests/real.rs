@@ -212,11 +212,13 @@ fn the_report_lists_the_standing_pairs_the_walk_shows_loose_instead_of_their_vio
 /// soma with a yaw, on seed 3, none of its 32 tries reached it and nothing was labelled (measured 0.0). With a
 /// standing template the best first boot is taken when it verifies 40%: the legs, pelvis and head were then
 /// named, the arms not (0.8378). The arms are now named by the distances the walk shows rigid on them
-/// ([`label::pose_free`]): measured 0.9537, and 1.0 under clean + so3 (was 0.8130).
+/// ([`label::pose_free`]): measured 0.9537, and 1.0 under clean + so3 (was 0.8130). The fragment refinement then
+/// stopped naming fragments, by the T-pose's distances across the shoulder, as arm markers the labelling hardly
+/// held and the template puts far from them: measured 1.0.
 #[test]
 fn a_t_pose_template_names_the_hanging_arms_of_the_walk() {
     for (protocol, rotate, seed, floor) in [
-        (Protocol::Soma, Rotate::Yaw, 3, 0.94),
+        (Protocol::Soma, Rotate::Yaw, 3, 0.99),
         (Protocol::Clean, Rotate::So3, 1, 0.999),
     ] {
         let e = static_calibrated(

@@ -107,6 +107,53 @@ fn spread<T: Copy>(v: &[T], samples: usize) -> impl Iterator<Item = T> + '_ {
     v.iter().copied().step_by(step)
 }
 
+/// Where a fragment (`list`, its (frame, observation) pairs) sits in the template's frame: per axis, the median
+/// over up to 8 of its frames spread over its life of its point mapped back by the rigid fit (Kabsch) of the
+/// markers named in that frame, from their template positions onto their points (`named_at(f, j)`: marker j's
+/// observation in frame f). `None` when no frame has four markers named. `body` caches each frame's fit, indexed
+/// by frame; `scratch` holds the fit's point lists.
+pub(crate) fn place_in_template(
+    model: &BodyModel,
+    obs: &Observations,
+    list: &[(usize, usize)],
+    named_at: impl Fn(usize, usize) -> Option<usize>,
+    body: &mut [Option<Option<Isometry3<f64>>>],
+    scratch: &mut (Vec<Point3<f64>>, Vec<Point3<f64>>),
+) -> Option<Point3<f64>> {
+    let n = model.len();
+    let (src, dst) = scratch;
+    let mut at: Vec<[f64; 3]> = Vec::new();
+    for (f, k) in spread(list, 8) {
+        let t = body[f].get_or_insert_with(|| {
+            src.clear();
+            dst.clear();
+            for j in 0..n {
+                if let Some(h) = named_at(f, j) {
+                    src.push(model.reference[j]);
+                    dst.push(obs.points[h]);
+                }
+            }
+            if src.len() >= 4 {
+                kabsch(src, dst)
+            } else {
+                None
+            }
+        });
+        if let Some(t) = t {
+            let p = t.inverse_transform_point(&obs.points[k]);
+            at.push([p.x, p.y, p.z]);
+        }
+    }
+    if at.is_empty() {
+        return None;
+    }
+    Some(Point3::from(std::array::from_fn::<f64, 3, _>(|a| {
+        let mut v: Vec<f64> = at.iter().map(|q| q[a]).collect();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    })))
+}
+
 /// Names unnamed fragments (`names`, indexed by fragment; `frag_obs` each fragment's observations) as markers the
 /// labelling held in fewer than `unseen_share` of the frames, by the distances the trial shows rigid (see the
 /// module's text); `before_search`: called before the local search (see `before_search_far_mm`). Returns the
@@ -173,7 +220,7 @@ pub fn name_unseen(
     let mut anchored = vec![false; cands.len() * u];
     // The body's frame at a frame, from the named markers' template positions (computed when first asked).
     let mut body: Vec<Option<Option<Isometry3<f64>>>> = vec![None; frames];
-    let (mut src, mut dst) = (Vec::new(), Vec::new());
+    let mut scratch = (Vec::new(), Vec::new());
     for (c, &g) in cands.iter().enumerate() {
         let list = &frag_obs[g];
         for j in 0..n {
@@ -208,35 +255,14 @@ pub fn name_unseen(
         // The side term: the fragment's place in the template's frame (the named markers' fit), against each
         // looked-for name's template position. It cannot place an arm that hangs where the template holds it out,
         // but it tells the left arm from the right, which the distances on one bone leave open.
-        let mut at: Vec<[f64; 3]> = Vec::new();
-        for (f, k) in spread(list, 8) {
-            let t = body[f].get_or_insert_with(|| {
-                src.clear();
-                dst.clear();
-                for j in 0..n {
-                    let h = holder[f * n + j];
-                    if h != usize::MAX {
-                        src.push(model.reference[j]);
-                        dst.push(obs.points[h]);
-                    }
-                }
-                if src.len() >= 4 {
-                    kabsch(&src, &dst)
-                } else {
-                    None
-                }
-            });
-            if let Some(t) = t {
-                let p = t.inverse_transform_point(&obs.points[k]);
-                at.push([p.x, p.y, p.z]);
-            }
-        }
-        if !at.is_empty() {
-            let p = Point3::from(std::array::from_fn::<f64, 3, _>(|a| {
-                let mut v: Vec<f64> = at.iter().map(|q| q[a]).collect();
-                v.sort_by(f64::total_cmp);
-                v[v.len() / 2]
-            }));
+        if let Some(p) = place_in_template(
+            model,
+            obs,
+            list,
+            |f, j| Some(holder[f * n + j]).filter(|&h| h != usize::MAX),
+            &mut body,
+            &mut scratch,
+        ) {
             let away: Vec<f64> = unseen
                 .iter()
                 .map(|&i| (p - model.reference[i]).norm())
@@ -681,6 +707,40 @@ mod tests {
             .filter(|(l, _)| looked_for(l))
             .map(|(l, n)| (l.clone(), n.map(|i| model.names[i as usize].clone())))
             .collect()
+    }
+
+    #[test]
+    fn a_fragment_is_placed_where_the_template_holds_its_marker_however_the_body_is_moved() {
+        let model = BodyModel::new(&Template::paper14());
+        let n = model.len();
+        let moved = Isometry3::new(
+            Vector3::new(1500.0, -300.0, 40.0),
+            Vector3::new(0.3, -1.2, 2.0),
+        );
+        // Two frames of every marker at its template position moved; marker 0 is the fragment placed, and is not
+        // named itself.
+        let mut obs = Observations {
+            frames: 2,
+            start: vec![0, n, 2 * n],
+            ..Default::default()
+        };
+        for _ in 0..2 {
+            for r in &model.reference {
+                obs.points.push(moved * r);
+                obs.fragment.push(crate::tracking::NO_FRAGMENT);
+            }
+        }
+        let list = [(0, 0), (1, n)];
+        let mut body = vec![None; 2];
+        let mut scratch = (Vec::new(), Vec::new());
+        let named = |f: usize, j: usize| (j != 0).then_some(f * n + j);
+        let p = place_in_template(&model, &obs, &list, named, &mut body, &mut scratch)
+            .expect("13 markers named");
+        assert!((p - model.reference[0]).norm() < 1e-6, "placed at {p}");
+        // Three markers named are too few for the body's frame.
+        let mut body = vec![None; 2];
+        let few = |f: usize, j: usize| (1..4).contains(&j).then_some(f * n + j);
+        assert!(place_in_template(&model, &obs, &list, few, &mut body, &mut scratch).is_none());
     }
 
     #[test]

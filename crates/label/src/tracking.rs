@@ -1065,6 +1065,11 @@ pub fn vote(
     out
 }
 
+/// How near (millimetres, in the body's frame) to where a standing template puts a marker the labelling hardly
+/// holds a fragment must be to take its name in [`refine_fragments`]: the distance [`crate::pose_free`] takes
+/// the template's pose to hold within.
+const RARE_NAME_REACH_MM: f64 = 150.0;
+
 /// Template neighbours of a marker tried as swap partners by [`refine_fragments`].
 const SWAP_PARTNERS: usize = 10;
 
@@ -1395,15 +1400,50 @@ pub(crate) fn refine_fragments_in(
         writes += 1;
     }
     // Names for long fragments left without one.
+    //
+    // A standing template knows one pose. A marker the labelling so far holds in under a quarter of the frames
+    // is likely one the trial holds in another (a T-pose static's arms, hanging in the walk), and that pose's
+    // distances across its joints say nothing of the trial: by them, subject01's right acromion fitted the left
+    // bicep as the T-pose holds it out. Such a name is given here only to a fragment near where the template puts
+    // it in the body's frame ([`crate::pose_free::place_in_template`]), where its pose holds; farther, it is left
+    // to [`crate::pose_free`], which names by the distances the trial shows rigid.
+    let rare: Vec<bool> = if model.dynamic {
+        vec![false; n]
+    } else {
+        (0..n)
+            .map(|i| {
+                let held = (0..frames)
+                    .filter(|&f| holder[f * n + i] != NO_FRAGMENT)
+                    .count();
+                4 * held < frames
+            })
+            .collect()
+    };
+    let mut body = vec![None; if rare.contains(&true) { frames } else { 0 }];
+    let mut scratch = (Vec::new(), Vec::new());
     for g in 0..nf {
         if names[g].is_some() || frag_obs[g].len() < 10 {
             continue;
         }
+        let placed = if rare.contains(&true) {
+            crate::pose_free::place_in_template(
+                model,
+                obs,
+                &frag_obs[g],
+                |f, j| (holder[f * n + j] != NO_FRAGMENT).then(|| held[f * n + j]),
+                &mut body,
+                &mut scratch,
+            )
+        } else {
+            None
+        };
+        let far =
+            |i: usize| placed.is_none_or(|p| (p - model.reference[i]).norm() >= RARE_NAME_REACH_MM);
         let list = &frag_obs[g];
         let sample = sample_of(list, list[0].0, list[list.len() - 1].0);
         let mut scored: Vec<(f64, usize)> = Vec::new();
         for i in 0..n {
-            if !sample.iter().all(|&f| holder[f * n + i] == NO_FRAGMENT) {
+            if (rare[i] && far(i)) || !sample.iter().all(|&f| holder[f * n + i] == NO_FRAGMENT) {
                 continue;
             }
             let (c, cnt) = cost(&holder, &held, g, i, &[], &sample);
