@@ -223,6 +223,35 @@ fn tetrahedra(model: &BodyModel) -> Vec<Vec<Tetrahedron>> {
         .collect()
 }
 
+/// Every marker's orientation checks ([`Tetrahedron`]), made once, for judging one frame's labelling at a time
+/// (a boot's) as the local search judges fragments.
+pub(crate) struct OrientationChecks(Vec<Vec<Tetrahedron>>);
+
+impl OrientationChecks {
+    pub(crate) fn new(model: &BodyModel) -> OrientationChecks {
+        OrientationChecks(tetrahedra(model))
+    }
+
+    /// How many checks of a labelling (`at`: each marker's point, or `None`) agree with the reference and how
+    /// many are flipped; a check too near a plane to say counts in neither.
+    pub(crate) fn count(&self, at: &[Option<nalgebra::Point3<f64>>]) -> (usize, usize) {
+        let (mut agree, mut flipped) = (0, 0);
+        for (i, list) in self.0.iter().enumerate() {
+            let Some(p) = at[i] else { continue };
+            for t in list {
+                if let (Some(a), Some(b), Some(c)) = (at[t.a], at[t.b], at[t.c]) {
+                    match t.agrees(&p, &a, &b, &c) {
+                        Some(true) => agree += 1,
+                        Some(false) => flipped += 1,
+                        None => {}
+                    }
+                }
+            }
+        }
+        (agree, flipped)
+    }
+}
+
 /// For each segment that is its own mirror image in the reference pose (a plane maps every marker onto a marker
 /// of the segment, within 8 mm + 5 % of the segment's size, and at least one onto another), the markers it swaps:
 /// (marker, its mirror). A left/right-symmetric cluster labelled as its mirror image needs all its names swapped
@@ -1636,6 +1665,17 @@ mod tests {
                 assert_eq!(t.agrees(m(i), m(t.a), m(t.b), m(t.c)), Some(false));
             }
         }
+        // Counted over a labelling as a boot gives it: every check of the pose agrees, every one of its mirror
+        // image is flipped, and a marker left out takes its checks with it.
+        let counts = OrientationChecks::new(&model);
+        let pose: Vec<_> = r.iter().copied().map(Some).collect();
+        assert_eq!(counts.count(&pose), (checks, 0));
+        let mut mirrored: Vec<_> = mirror.iter().copied().map(Some).collect();
+        assert_eq!(counts.count(&mirrored), (0, checks));
+        mirrored[0] = None;
+        let (agree, flipped) = counts.count(&mirrored);
+        assert_eq!(agree, 0);
+        assert!(flipped < checks);
     }
 
     #[test]

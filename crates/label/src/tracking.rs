@@ -419,8 +419,10 @@ impl State<'_> {
         let (f, bt) = if bt.accepted {
             (f, bt)
         } else {
-            // None reached the entrance: of the fallbacks, the one the others agree with most, by the fragments
-            // they name alike (see `fragment_support`); the lowest score among those as likely.
+            // None reached the entrance: of the fallbacks, the one with the fewest orientation checks flipped
+            // (a mirror image fits every pair distance, but not the side of a triangle a far marker is on), then
+            // the one the others agree with most by the fragments they name alike (see `fragment_support`),
+            // then the lowest score.
             let support = fragment_support(
                 self.obs,
                 &fallbacks
@@ -428,10 +430,21 @@ impl State<'_> {
                     .map(|(f, b)| (*f, b.assignment.as_slice()))
                     .collect::<Vec<_>>(),
             );
-            let chosen = (0..fallbacks.len()).max_by(|&a, &b| {
-                (support[a], -fallbacks[a].1.score)
-                    .partial_cmp(&(support[b], -fallbacks[b].1.score))
-                    .unwrap_or(std::cmp::Ordering::Equal)
+            let checks = crate::consistency::OrientationChecks::new(self.model);
+            let flipped: Vec<usize> = fallbacks
+                .iter()
+                .map(|(f, b)| {
+                    let points = self.frame_points(*f);
+                    let at: Vec<Option<Point3<f64>>> =
+                        b.assignment.iter().map(|a| a.map(|j| points[j])).collect();
+                    checks.count(&at).1
+                })
+                .collect();
+            let chosen = (0..fallbacks.len()).min_by(|&a, &b| {
+                flipped[a]
+                    .cmp(&flipped[b])
+                    .then(support[b].cmp(&support[a]))
+                    .then(fallbacks[a].1.score.total_cmp(&fallbacks[b].1.score))
             })?;
             fallbacks.swap_remove(chosen)
         };
