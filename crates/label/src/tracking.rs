@@ -388,6 +388,8 @@ impl State<'_> {
         let mut best: Option<(usize, crate::boot::Boot)> = None;
         // Every boot short of the entrance that a standing fallback could take, for the vote between them below.
         let mut fallbacks: Vec<(usize, crate::boot::Boot)> = Vec::new();
+        // And every accepted one, of which a standing template takes the one fewest orientation checks deny.
+        let mut accepted: Vec<(usize, crate::boot::Boot)> = Vec::new();
         for (tried, f) in picks.into_iter().enumerate() {
             if tried >= k && best.as_ref().is_some_and(|b| b.1.accepted) {
                 break;
@@ -404,6 +406,9 @@ impl State<'_> {
             let perfect = bt.accepted && bt.score < 3.0 * self.n as f64;
             if bt.accepted {
                 self.first_boots.push((f, bt.assignment.clone()));
+                if !self.model.dynamic {
+                    accepted.push((f, bt.clone()));
+                }
             }
             if !bt.accepted && self.standing_fallback(f, &bt) {
                 fallbacks.push((f, bt.clone()));
@@ -416,22 +421,15 @@ impl State<'_> {
             }
         }
         let (f, bt) = best?;
-        let (f, bt) = if bt.accepted {
-            (f, bt)
-        } else {
-            // None reached the entrance: of the fallbacks, the one with the fewest orientation checks flipped
-            // (a mirror image fits every pair distance, but not the side of a triangle a far marker is on), then
-            // the one the others agree with most by the fragments they name alike (see `fragment_support`),
-            // then the lowest score.
-            let support = fragment_support(
-                self.obs,
-                &fallbacks
-                    .iter()
-                    .map(|(f, b)| (*f, b.assignment.as_slice()))
-                    .collect::<Vec<_>>(),
-            );
+        // With a standing template, of several boots the one with the fewest orientation checks flipped (a
+        // mirror image fits every pair distance, but not the side of a triangle a far marker is on); a template
+        // from motion boots reliably, and its best score is taken.
+        let flipped = |boots: &[(usize, crate::boot::Boot)]| -> Vec<usize> {
+            if self.model.dynamic {
+                return vec![0; boots.len()];
+            }
             let checks = crate::consistency::OrientationChecks::new(self.model);
-            let flipped: Vec<usize> = fallbacks
+            boots
                 .iter()
                 .map(|(f, b)| {
                     let points = self.frame_points(*f);
@@ -439,7 +437,19 @@ impl State<'_> {
                         b.assignment.iter().map(|a| a.map(|j| points[j])).collect();
                     checks.count(&at).1
                 })
-                .collect();
+                .collect()
+        };
+        let (f, bt) = if !bt.accepted {
+            // None reached the entrance: of the fallbacks, the fewest checks flipped, then the one the others
+            // agree with most by the fragments they name alike (see `fragment_support`), then the lowest score.
+            let support = fragment_support(
+                self.obs,
+                &fallbacks
+                    .iter()
+                    .map(|(f, b)| (*f, b.assignment.as_slice()))
+                    .collect::<Vec<_>>(),
+            );
+            let flipped = flipped(&fallbacks);
             let chosen = (0..fallbacks.len()).min_by(|&a, &b| {
                 flipped[a]
                     .cmp(&flipped[b])
@@ -447,6 +457,19 @@ impl State<'_> {
                     .then(fallbacks[a].1.score.total_cmp(&fallbacks[b].1.score))
             })?;
             fallbacks.swap_remove(chosen)
+        } else if self.model.dynamic || accepted.len() < 2 {
+            (f, bt)
+        } else {
+            // Accepted boots: the fewest checks flipped, then the lowest score.
+            let flipped = flipped(&accepted);
+            let chosen = (0..accepted.len())
+                .min_by(|&a, &b| {
+                    flipped[a]
+                        .cmp(&flipped[b])
+                        .then(accepted[a].1.score.total_cmp(&accepted[b].1.score))
+                })
+                .expect("two accepted boots");
+            accepted.swap_remove(chosen)
         };
         self.accepted += 1;
         self.apply_boot(f, &bt.assignment, true);
