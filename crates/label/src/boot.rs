@@ -416,47 +416,67 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     // rotations as well as all of them do at a fraction of the cost.
     let coarse_cloud = CoarseCloud::new(points, &data_centre, COARSE_CAP, &model.coarse_grid);
     // Only the best rotations matter (the candidates are picked from the top of the ranking), so a rotation
-    // whose partial sum already exceeds the worst of the best KEEP found so far is dropped early: the sum only
-    // grows.
-    const KEEP: usize = 64;
-    let mut scored: Vec<(f64, usize)> = Vec::with_capacity(KEEP + 1);
-    let mut limit = f64::INFINITY;
+    // whose partial sum already exceeds the worst of the best `keep` found so far is dropped early: the sum only
+    // grows. The ranking is by (sum, rotation), a rotation inserted after the equal sums before it.
     let per = model.coarse.len().max(1);
-    for (k, (rotated, cells)) in model
-        .grid_coarse
-        .chunks_exact(per)
-        .zip(model.grid_cells.chunks_exact(per))
-        .enumerate()
-    {
-        let mut s = 0.0;
-        for (rq, &cell) in rotated.iter().zip(cells) {
-            s += coarse_cloud.nearest2_capped(&data_centre, rq, cell);
+    let rank = |keep: usize| -> Vec<(f64, usize)> {
+        let mut scored: Vec<(f64, usize)> = Vec::with_capacity(keep + 1);
+        let mut limit = f64::INFINITY;
+        for (k, (rotated, cells)) in model
+            .grid_coarse
+            .chunks_exact(per)
+            .zip(model.grid_cells.chunks_exact(per))
+            .enumerate()
+        {
+            let mut s = 0.0;
+            for (rq, &cell) in rotated.iter().zip(cells) {
+                s += coarse_cloud.nearest2_capped(&data_centre, rq, cell);
+                if s > limit {
+                    break;
+                }
+            }
             if s > limit {
+                continue;
+            }
+            let at = scored.partition_point(|e| e.0 <= s);
+            scored.insert(at, (s, k));
+            if scored.len() > keep {
+                scored.pop();
+            }
+            if scored.len() == keep {
+                limit = scored[keep - 1].0;
+            }
+        }
+        scored
+    };
+    // The distinct hypotheses from the top of a ranking: neighbours on the grid refine to the same optimum.
+    let wanted = options.candidates.max(1);
+    let choose = |scored: &[(f64, usize)]| -> Vec<Rotation3<f64>> {
+        let mut chosen: Vec<Rotation3<f64>> = Vec::new();
+        for (_, k) in scored {
+            let r = model.grid[*k];
+            if chosen.iter().all(|c| c.angle_to(&r) > 0.6) {
+                chosen.push(r);
+            }
+            if chosen.len() >= wanted {
                 break;
             }
         }
-        if s > limit {
-            continue;
-        }
-        let at = scored.partition_point(|e| e.0 <= s);
-        scored.insert(at, (s, k));
-        if scored.len() > KEEP {
-            scored.pop();
-        }
-        if scored.len() == KEEP {
-            limit = scored[KEEP - 1].0;
-        }
-    }
-    let mut chosen: Vec<Rotation3<f64>> = Vec::new();
-    for (_, k) in &scored {
-        let r = model.grid[*k];
-        // Distinct hypotheses only: neighbours on the grid refine to the same optimum.
-        if chosen.iter().all(|c| c.angle_to(&r) > 0.6) {
-            chosen.push(r);
-        }
-        if chosen.len() >= options.candidates.max(1) {
-            break;
-        }
+        chosen
+    };
+    // The candidates are found within the top dozen of the ranking in every boot of the soma benches, so the
+    // best FIRST are ranked first, and the best KEEP only when those do not give them all. The best `keep` of a
+    // ranking are the first `keep` of the full ranking, whatever `keep` is: a rotation among them has a sum no
+    // higher than the worst kept at every point of the search (partial sums of non-negative terms never exceed
+    // the whole, and the limit only falls to the final worst kept), so it is never dropped, and its sum is the
+    // same terms added in the same order. So the best FIRST are the first FIRST of the best KEEP, and the
+    // candidates picked from them, when they give them all, are those the best KEEP give. A smaller ranking
+    // tightens the limit sooner, and more rotations are dropped after a few markers.
+    const FIRST: usize = 16;
+    const KEEP: usize = 64;
+    let mut chosen = choose(&rank(FIRST));
+    if chosen.len() < wanted {
+        chosen = choose(&rank(KEEP));
     }
     let mut assigner = Assigner::new();
     let spacing = Spacing::new(model, points);
