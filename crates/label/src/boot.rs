@@ -420,6 +420,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     // grows. The ranking is by (sum, rotation), a rotation inserted after the equal sums before it.
     let per = model.coarse.len().max(1);
     let rank = |keep: usize| -> Vec<(f64, usize)> {
+        let coarse = coarse_cloud.view();
         let mut scored: Vec<(f64, usize)> = Vec::with_capacity(keep + 1);
         let mut limit = f64::INFINITY;
         for (k, (rotated, cells)) in model
@@ -430,7 +431,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
         {
             let mut s = 0.0;
             for (rq, &cell) in rotated.iter().zip(cells) {
-                s += coarse_cloud.nearest2_capped(&data_centre, rq, cell);
+                s += coarse.nearest2_capped(&data_centre, rq, cell);
                 if s > limit {
                     break;
                 }
@@ -1818,10 +1819,12 @@ impl CoarseGrid {
 /// a query is in its cell (up to the rounding of the sum, which the margin covers), and no coordinate of it is
 /// converted nor any bound tested per query; a point too far from every query is listed in no cell.
 struct CoarseCloud {
-    /// Cell e lists `points[start[e]..start[e + 1]]`.
-    start: Vec<u32>,
+    /// Cell e lists `points[span[e].0..span[e].1]`: both ends in one entry, so that a query reads one entry
+    /// with one bound, and an empty cell is told from it alone.
+    span: Vec<(u32, u32)>,
     points: Vec<[f32; 3]>,
-    cap2: f32,
+    /// The cap's square in single precision, as a double (exactly).
+    cap2: f64,
 }
 
 impl CoarseCloud {
@@ -1831,7 +1834,7 @@ impl CoarseCloud {
         cap: f64,
         grid: &CoarseGrid,
     ) -> CoarseCloud {
-        let cap2 = (cap * cap) as f32;
+        let cap2 = f64::from((cap * cap) as f32);
         let total = grid.cells();
         // The points in single precision, those with a coordinate that is not finite left out: a distance to
         // them is NaN or infinite, never under the cap nor the least. (With a centre that is not finite every
@@ -1904,23 +1907,43 @@ impl CoarseCloud {
             listed[start[cell as usize] as usize] = single[j as usize];
         }
         CoarseCloud {
-            start,
+            span: start.windows(2).map(|w| (w[0], w[1])).collect(),
             points: listed,
             cap2,
         }
     }
 
+    /// The cloud's lists as slices, taken once for a search's queries: read through the cloud, their pointers,
+    /// lengths and the cap were loaded again for every query.
+    fn view(&self) -> CoarseView<'_> {
+        CoarseView {
+            span: &self.span,
+            points: &self.points,
+            cap2: self.cap2,
+        }
+    }
+}
+
+/// A [`CoarseCloud`] borrowed for its queries.
+#[derive(Clone, Copy)]
+struct CoarseView<'a> {
+    span: &'a [(u32, u32)],
+    points: &'a [[f32; 3]],
+    cap2: f64,
+}
+
+impl CoarseView<'_> {
     /// Squared distance from `centre + offset` to the nearest point, in single precision, or the cap's square
     /// when there is none within the cap; `cell` is the model's cell of `offset` (see [`CoarseCloud`]).
     // Inlined: it is called some 14,000 times a boot and does little when the cell lists nothing.
     #[inline(always)]
     fn nearest2_capped(&self, centre: &Point3<f64>, offset: &Vector3<f64>, cell: u32) -> f64 {
-        let cap2 = f64::from(self.cap2);
-        let e = cell as usize;
-        let (from, to) = (self.start[e] as usize, self.start[e + 1] as usize);
+        let cap2 = self.cap2;
+        let (from, to) = self.span[cell as usize];
         if from == to {
             return cap2;
         }
+        let (from, to) = (from as usize, to as usize);
         let q = centre + offset;
         let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
         let mut best = f32::INFINITY;
@@ -2067,7 +2090,7 @@ mod tests {
                     })
                     .fold(f32::INFINITY, |a, b| if b < a { b } else { a });
                 assert_eq!(
-                    coarse.nearest2_capped(&centre, &offset, cell),
+                    coarse.view().nearest2_capped(&centre, &offset, cell),
                     f64::from(scan).min(cap2)
                 );
                 within += usize::from(f64::from(scan) < cap2);
