@@ -25,6 +25,14 @@ use crate::boot::{BodyModel, BootOptions, boot, kabsch};
 
 /// Marker for "this observation belongs to no fragment" (anonymous per-frame points).
 pub const NO_FRAGMENT: u32 = u32::MAX;
+/// The end of a list of columns (see `State::by_name`).
+const NO_COLUMN: u32 = u32::MAX;
+/// Fewest columns (points) of a frame for which [`State::allow_near_by_name`] takes the place of
+/// [`State::allow_near`] in its first pass: its lists of each name's columns cost a few instructions a column a
+/// frame, and each row saves the distances to the columns between its gate and its limit along the axis, which
+/// only a dense frame has many of. 36 from 20 to 36 on the soma benches: the 42- and 39-marker ones gain at every
+/// count tried, the 34-marker ones (18 points a frame on average) lose below 36. Either way gives the same pairs.
+const BY_NAME_COLUMNS: usize = 36;
 
 /// Every frame's points, with the fragment each belongs to.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -178,6 +186,14 @@ struct State<'a> {
     col_y: Vec<f64>,
     col_z: Vec<f64>,
     dist2: Vec<f64>,
+    /// Whether the frame's first pass finds its pairs by [`State::allow_near_by_name`] (see
+    /// [`BY_NAME_COLUMNS`]), and the lists it reads, made by [`State::list_names`] for the frame: each column's
+    /// fragment's name (`NO_FRAGMENT` for none), and each name's columns (`own_first[i]`, then `own_next[b]`,
+    /// [`NO_COLUMN`] ending them).
+    by_name: bool,
+    col_name: Vec<u32>,
+    own_first: Vec<u32>,
+    own_next: Vec<u32>,
     gate: Vec<f64>,
     rows: Vec<usize>,
     cols: Vec<usize>,
@@ -220,6 +236,10 @@ pub fn track(model: &BodyModel, obs: &Observations, opts: &TrackOptions) -> Trac
         col_y: Vec::new(),
         col_z: Vec::new(),
         dist2: Vec::new(),
+        by_name: false,
+        col_name: Vec::new(),
+        own_first: Vec::new(),
+        own_next: Vec::new(),
         gate: Vec::new(),
         rows: Vec::new(),
         cols: Vec::new(),
@@ -449,8 +469,13 @@ impl State<'_> {
         }
         self.cols.clear();
         self.cols.extend(r.clone());
-        // The frame's points sorted along one axis, once for both solves of this pass (their columns are the same).
+        // The frame's points sorted along one axis, and their fragments' names, once for both solves of this pass
+        // (their columns are the same, and nothing is named between them).
         let sorted = self.sort_columns();
+        self.by_name = self.cols.len() >= BY_NAME_COLUMNS;
+        if self.by_name {
+            self.list_names();
+        }
         // The pair list is a buffer kept across frames, taken out while `set` needs the whole state.
         let mut pairs = std::mem::take(&mut self.pairs);
         self.solve(&mut pairs, Some(&sorted));
@@ -648,6 +673,7 @@ impl State<'_> {
         self.allowed.clear();
         let bonus = self.opts.fragment_bonus.max(1e-3);
         match sorted {
+            Some(sorted) if self.by_name => self.allow_near_by_name(sorted, bonus),
             Some(sorted) => self.allow_near(sorted, bonus),
             None => self.allow_all(bonus),
         }
@@ -736,8 +762,35 @@ impl State<'_> {
         self.dist2 = dist2;
     }
 
+    /// The name of each column's fragment and the columns of each name, for [`State::allow_near_by_name`] (see
+    /// `col_name`): good while `cols` and the fragments' names stay as they are.
+    fn list_names(&mut self) {
+        let (col_name, own_first, own_next) =
+            (&mut self.col_name, &mut self.own_first, &mut self.own_next);
+        col_name.clear();
+        own_next.clear();
+        own_first.clear();
+        own_first.resize(self.n, NO_COLUMN);
+        // Each column put at the head of its name's list: a list comes out last column first, and the pairs are
+        // put in column order afterwards anyway.
+        for (b, &k) in self.cols.iter().enumerate() {
+            let g = self.obs.fragment[k];
+            let name = if g == NO_FRAGMENT {
+                NO_FRAGMENT
+            } else {
+                self.frag_label[g as usize].unwrap_or(NO_FRAGMENT)
+            };
+            col_name.push(name);
+            own_next.push(match own_first.get_mut(name as usize) {
+                Some(head) => std::mem::replace(head, b as u32),
+                None => NO_COLUMN,
+            });
+        }
+    }
+
     /// [`State::solve`]'s allowed pairs, each row trying only the columns of `sorted` near it on the sorted axis:
     /// the same pairs as [`State::allow_all`], in the same order.
+    #[inline(never)]
     fn allow_near(&mut self, sorted: &SortedColumns, bonus: f64) {
         // Taken out while the rows are scanned, so that the scan may read the rest of the state.
         let mut allowed = std::mem::take(&mut self.allowed);
@@ -781,6 +834,79 @@ impl State<'_> {
             }
         }
         self.allowed = allowed;
+    }
+
+    /// [`State::allow_near`]'s pairs, in the same order, found by name (see [`BY_NAME_COLUMNS`]).
+    ///
+    /// Only a point of a fragment already named as the row's marker costs less than its distance (its distance
+    /// times the bonus); every other costs its distance or more, and is allowed only under the gate `g`. So the
+    /// run along the axis is cut at `g` for the others, and the row's own columns (found from the list of each
+    /// name's columns) are tried apart, wherever they lie: a column of the row's name beyond the wider run is
+    /// beyond `lim` by far more than rounding and is refused by the test it is given either way. The pairs are
+    /// then put in column order, as before.
+    #[inline(never)]
+    fn allow_near_by_name(&mut self, sorted: &SortedColumns, bonus: f64) {
+        debug_assert_eq!(self.col_name.len(), self.cols.len());
+        // Taken out while the rows are scanned, so that the scan may read the rest of the state.
+        let mut allowed = std::mem::take(&mut self.allowed);
+        let (col_name, own_first, own_next) = (
+            std::mem::take(&mut self.col_name),
+            std::mem::take(&mut self.own_first),
+            std::mem::take(&mut self.own_next),
+        );
+        let n = sorted.order.len();
+        let (order, point) = (&sorted.order[..n], &sorted.point[..n]);
+        let names = &col_name[..];
+        for (a, ((&i, p), &g)) in self
+            .rows
+            .iter()
+            .zip(&self.preds)
+            .zip(&self.gate)
+            .enumerate()
+        {
+            let (lim, lim2) = gate_limits(g, bonus);
+            // Only the columns whose coordinate along the axis is within `g` of the prediction's can pass, but
+            // for the row's own: the squared distance is at least that coordinate's difference squared, rounding
+            // included. The reach is a little more than `g`; with a gate so small that its square could be
+            // subnormal, every column is tried.
+            let reach = if g >= 1e-150 {
+                g * (1.0 + 1e-6)
+            } else {
+                f64::INFINITY
+            };
+            let at = p[sorted.axis];
+            let first = allowed.len();
+            let s = sorted.first_within(at, reach);
+            for s in s..n {
+                let ((v, b), q) = (order[s], &point[s]);
+                // `v` is the column's coordinate along the axis, so this is the distance's own difference there
+                // and the end of the run is exact.
+                if v - at > reach {
+                    break;
+                }
+                if names.get(b as usize) == Some(&(i as u32)) {
+                    continue;
+                }
+                // `(dx² + dy²) + dz²` in that order, as in `allow_all`.
+                let (dx, dy, dz) = (q.x - p.x, q.y - p.y, q.z - p.z);
+                let d2 = (dx * dx + dy * dy) + dz * dz;
+                self.allow(&mut allowed, (a, i, b as usize), d2, lim, lim2, g);
+            }
+            let mut b = own_first.get(i).copied().unwrap_or(NO_COLUMN);
+            while b != NO_COLUMN {
+                let q = &self.obs.points[self.cols[b as usize]];
+                let (dx, dy, dz) = (q.x - p.x, q.y - p.y, q.z - p.z);
+                let d2 = (dx * dx + dy * dy) + dz * dz;
+                self.allow(&mut allowed, (a, i, b as usize), d2, lim, lim2, g);
+                b = own_next[b as usize];
+            }
+            // The row's pairs by column, as a scan of all columns in turn lists them.
+            if allowed.len() > first + 1 {
+                allowed[first..].sort_unstable_by_key(|e| e.1);
+            }
+        }
+        self.allowed = allowed;
+        (self.col_name, self.own_first, self.own_next) = (col_name, own_first, own_next);
     }
 
     /// Where marker `i` should be in frame `f` given its group mates already assigned there, and the gate.
