@@ -1399,6 +1399,9 @@ fn segment_icp(
 
 /// ICP with a shrinking cut-off: each template point is paired with its nearest data point, pairs beyond the
 /// cut-off are ignored, and the rigid fit is re-estimated (Besl & McKay 1992, trimmed as in Chetverikov 2002).
+// Not inlined: it runs a few times a boot, and inlined into `boot` it cost 0.1M instructions more a bench
+// (measured, in the code around it rather than in itself).
+#[inline(never)]
 fn trimmed_icp(
     reference: &[Point3<f64>],
     points: &[Point3<f64>],
