@@ -1034,6 +1034,8 @@ impl SortedColumns {
     /// The first position whose rounded difference `coordinate - at` is not under `-reach`: the start of the run
     /// whose differences lie within `-reach..=reach`. The difference never decreases as the coordinate grows, so the
     /// positions before it are exactly those under `-reach`. With `at` or `reach` NaN, 0.
+    // Inlined always: kept out of line, its call was a tenth of a scan that now tries two or three columns a row.
+    #[inline(always)]
     fn first_within(&self, at: f64, reach: f64) -> usize {
         let below = |s: usize| self.order[s].0 - at < -reach;
         // The hint: the bucket of `at - reach` (a saturating conversion, 0 for NaN; a signed one is the cheaper).
