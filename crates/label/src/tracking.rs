@@ -857,6 +857,37 @@ impl State<'_> {
         let n = sorted.order.len();
         let (order, point) = (&sorted.order[..n], &sorted.point[..n]);
         let names = &col_name[..];
+        let (points, cols, fragment_bonus) = (
+            &self.obs.points[..],
+            &self.cols[..],
+            self.opts.fragment_bonus,
+        );
+        // [`State::allow`] with the cost from the column's name as [`State::fragment_cost`] works it out
+        // (`own`: the row's name, else `name`, `NO_FRAGMENT` for none): the same tests on the same numbers,
+        // without looking the fragment and its name up again.
+        let allow = |allowed: &mut Vec<(usize, usize, f64)>,
+                     (a, b): (usize, usize),
+                     d2: f64,
+                     (lim, lim2, g): (f64, f64, f64),
+                     own: bool,
+                     name: u32| {
+            if d2 > lim2 {
+                return;
+            }
+            let d = d2.sqrt();
+            if d < lim {
+                let c = if own {
+                    d * fragment_bonus
+                } else if name == NO_FRAGMENT {
+                    d
+                } else {
+                    d + 0.5 * g
+                };
+                if c.is_finite() && c < g {
+                    allowed.push((a, b, c));
+                }
+            }
+        };
         for (a, ((&i, p), &g)) in self
             .rows
             .iter()
@@ -884,20 +915,35 @@ impl State<'_> {
                 if v - at > reach {
                     break;
                 }
-                if names.get(b as usize) == Some(&(i as u32)) {
+                let name = names.get(b as usize).copied().unwrap_or(NO_FRAGMENT);
+                if name == i as u32 {
                     continue;
                 }
                 // `(dx² + dy²) + dz²` in that order, as in `allow_all`.
                 let (dx, dy, dz) = (q.x - p.x, q.y - p.y, q.z - p.z);
                 let d2 = (dx * dx + dy * dy) + dz * dz;
-                self.allow(&mut allowed, (a, i, b as usize), d2, lim, lim2, g);
+                allow(
+                    &mut allowed,
+                    (a, b as usize),
+                    d2,
+                    (lim, lim2, g),
+                    false,
+                    name,
+                );
             }
             let mut b = own_first.get(i).copied().unwrap_or(NO_COLUMN);
             while b != NO_COLUMN {
-                let q = &self.obs.points[self.cols[b as usize]];
+                let q = &points[cols[b as usize]];
                 let (dx, dy, dz) = (q.x - p.x, q.y - p.y, q.z - p.z);
                 let d2 = (dx * dx + dy * dy) + dz * dz;
-                self.allow(&mut allowed, (a, i, b as usize), d2, lim, lim2, g);
+                allow(
+                    &mut allowed,
+                    (a, b as usize),
+                    d2,
+                    (lim, lim2, g),
+                    true,
+                    i as u32,
+                );
                 b = own_next[b as usize];
             }
             // The row's pairs by column, as a scan of all columns in turn lists them.
