@@ -589,19 +589,32 @@ fn refine_below(
     // distances. Nearly every pair is far beyond the gate and is ruled out on its squared distance, with a margin
     // far above rounding; the root (`norm` is that root, so the same cost to the bit) is taken only for the rest,
     // where a root for each of the n × m pairs was a tenth of the refinement.
+    //
+    // A point farther along the spacing's cloud's axis than `reach`, a little over the gate, is over `lim2` by
+    // far more than rounding, so only the cloud's run within `reach` of each prediction is measured (a point
+    // with a NaN coordinate, left out of the cloud, has a NaN distance, which no gate admits), the squared
+    // distance summed as `norm_squared` sums it; the row's few pairs are then put in point order.
     let gate = options.gate_mm;
     let lim2 = gate * gate * (1.0 + 1e-9);
+    let reach = if gate >= 1e-150 {
+        gate * (1.0 + 1e-6)
+    } else {
+        f64::INFINITY
+    };
     let mut near = Vec::with_capacity(2 * n);
     for (i, p) in pred.iter().enumerate() {
-        for (j, q) in points.iter().enumerate() {
-            let d2 = (q - p).norm_squared();
+        let first = near.len();
+        spacing.cloud.each_within(p, reach, |j, d2| {
             if d2 > lim2 {
-                continue;
+                return;
             }
             let c = d2.sqrt();
             if c.is_finite() && c < gate {
                 near.push((i, j, c));
             }
+        });
+        if near.len() > first + 1 {
+            near[first..].sort_unstable_by_key(|e| e.1);
         }
     }
     let mut assignment = assigner.assign_pairs(n, m, &near, &vec![gate; n]);
@@ -1662,6 +1675,23 @@ impl SortedCloud {
         k
     }
 
+    /// Each point whose offset from `q` along the axis is under `reach` either way (as the distance computes it),
+    /// with its input index and its squared distance from `q`, `(dx² + dy²) + dz²` as `norm_squared` sums it;
+    /// in the axis order.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    fn each_within(&self, q: &Point3<f64>, reach: f64, mut each: impl FnMut(usize, f64)) {
+        let qa = q[self.axis];
+        let from = self.run_start(qa, reach);
+        let (key, x, y, z, index) = self.columns();
+        for k in from..key.len() {
+            if !(key[k] - qa < reach) {
+                break;
+            }
+            let (dx, dy, dz) = (x[k] - q.x, y[k] - q.y, z[k] - q.z);
+            each(index[k], dx * dx + dy * dy + dz * dz);
+        }
+    }
+
     /// The key, coordinate and index columns cut to one length, so that one bound serves every look-up of a walk
     /// over them. Inlined so that the caller sees the equal lengths: called, the walks took 2% more instructions.
     #[inline(always)]
@@ -2080,6 +2110,18 @@ mod tests {
                         |keep: &[bool]| sorted.nearest_d2_capped(&q, cut, keep).min(cut * cut);
                     assert_eq!(capped(&all), least.min(cut * cut), "cut {cut}");
                     assert_eq!(capped(&keep), kept_least.min(cut * cut), "cut {cut}");
+                    // The run within `cut` on the axis: each point's squared distance as `norm_squared` has it,
+                    // every point within `cut` among them.
+                    let mut run = Vec::new();
+                    sorted.each_within(&q, cut, |j, e| run.push((j, e)));
+                    for &(j, e) in &run {
+                        assert_eq!(e.to_bits(), d2[j].to_bits(), "cut {cut}");
+                    }
+                    for (j, &e) in d2.iter().enumerate() {
+                        if e < cut * cut {
+                            assert!(run.iter().any(|x| x.0 == j), "cut {cut}");
+                        }
+                    }
                 }
                 // The coarse search's query: an offset from the centre, in its cell of the grid.
                 let (offset, cell) = (offsets[k], cells[k]);
