@@ -429,13 +429,7 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
             .zip(model.grid_cells.chunks_exact(per))
             .enumerate()
         {
-            let mut s = 0.0;
-            for (rq, &cell) in rotated.iter().zip(cells) {
-                s += coarse.nearest2_capped(&data_centre, rq, cell);
-                if s > limit {
-                    break;
-                }
-            }
+            let s = coarse.sum_below(&data_centre, rotated, cells, limit);
             if s > limit {
                 continue;
             }
@@ -1966,6 +1960,28 @@ struct CoarseView<'a> {
 }
 
 impl CoarseView<'_> {
+    /// The sum of the capped squared distances of the queries `offsets` (in `cells`) in order, stopped as soon
+    /// as it is over `limit`.
+    // Out of line: written in the search's loop, the running sum went to the stack and back at every query
+    // (0.3M instructions of a 42-marker bench).
+    #[inline(never)]
+    fn sum_below(
+        &self,
+        centre: &Point3<f64>,
+        offsets: &[Vector3<f64>],
+        cells: &[u32],
+        limit: f64,
+    ) -> f64 {
+        let mut s = 0.0;
+        for (rq, &cell) in offsets.iter().zip(cells) {
+            s += self.nearest2_capped(centre, rq, cell);
+            if s > limit {
+                break;
+            }
+        }
+        s
+    }
+
     /// Squared distance from `centre + offset` to the nearest point, in single precision, or the cap's square
     /// when there is none within the cap; `cell` is the model's cell of `offset` (see [`CoarseCloud`]).
     // Inlined: it is called some 14,000 times a boot and does little when the cell lists nothing.
