@@ -376,6 +376,55 @@ fn held_pairs<const DYNAMIC: bool>(
     }
 }
 
+/// One fragment's checks under its name, to be kept (see `before_score` in [`improve`]): its name's pairs,
+/// its samples, the holders, and the fragment, with the move's membership.
+struct Keep<'a> {
+    near: &'a [Pair],
+    samples: &'a [(usize, usize)],
+    holder: &'a [Held],
+    n: usize,
+    points: &'a [nalgebra::Point3<f64>],
+    c: usize,
+    member: &'a [bool],
+}
+
+impl Keep<'_> {
+    /// `local_one`'s loop over the fragment's samples, each term pushed to `terms` with the fragment it is
+    /// made against (`u32::MAX` for a frame's orientation checks, `chiral`), each fragment met the first time
+    /// (`seen` not yet `fills`) to `against`; returns the sum with the move's halves and the plain sum. Out of
+    /// line: in the scoring closure its sums and buffers went to the stack and back at every term.
+    #[inline(never)]
+    fn terms<const DYNAMIC: bool>(
+        &self,
+        seen: &mut [u32],
+        fills: u32,
+        terms: &mut Vec<(f64, u32)>,
+        against: &mut Vec<u32>,
+        chiral: impl Fn(usize, &nalgebra::Point3<f64>) -> f64,
+    ) -> (f64, f64) {
+        let (mut s, mut alone) = (0.0, 0.0);
+        for &(f, k) in self.samples {
+            let p = self.points[k];
+            let row = &self.holder[f * self.n..(f + 1) * self.n];
+            let add = |v: f64, fh: usize| {
+                s += if self.member[fh] { 0.5 * v } else { v };
+                alone += v;
+                terms.push((v, fh as u32));
+                if seen[fh] != fills {
+                    seen[fh] = fills;
+                    against.push(fh as u32);
+                }
+            };
+            held_pairs::<DYNAMIC>(self.near, row, self.points, &p, self.c, add);
+            let v = chiral(f, &p);
+            s += v;
+            alone += v;
+            terms.push((v, u32::MAX));
+        }
+        (s, alone)
+    }
+}
+
 /// A pair check in a template from motion scores nothing beyond this many standard deviations of the pair's
 /// calibrated distance, plus [`SPREAD_MM`] for a template from another session (markers put back a few millimetres
 /// off). 2 and 5 mm: from 2–3 and 2–12 mm, the best mean over seeds 1–3 of `swarmlabel eval` soma + yaw and so3.
@@ -1070,29 +1119,32 @@ pub(crate) fn improve_in(
                 }
                 fills += 1;
                 let (start, from) = (kept_terms.len(), kept_against.len());
-                let (mut s, mut alone) = (0.0, 0.0);
-                for &(f, k) in &samples[c] {
-                    let p = obs.points[k];
-                    let row = &holder[f * n..(f + 1) * n];
-                    let add = |v: f64, fh: usize| {
-                        s += if member[fh] { 0.5 * v } else { v };
-                        alone += v;
-                        kept_terms.push((v, fh as u32));
-                        if seen[fh] != fills {
-                            seen[fh] = fills;
-                            kept_against.push(fh as u32);
-                        }
-                    };
-                    if dynamic {
-                        held_pairs::<true>(&near[i], row, &obs.points, &p, c, add);
-                    } else {
-                        held_pairs::<false>(&near[i], row, &obs.points, &p, c, add);
-                    }
-                    let v = chiral(holder, f, &p, i).0;
-                    s += v;
-                    alone += v;
-                    kept_terms.push((v, u32::MAX));
-                }
+                let keep = Keep {
+                    near: &near[i],
+                    samples: &samples[c],
+                    holder,
+                    n,
+                    points: &obs.points,
+                    c,
+                    member,
+                };
+                let (s, alone) = if dynamic {
+                    keep.terms::<true>(
+                        &mut seen,
+                        fills,
+                        &mut kept_terms,
+                        &mut kept_against,
+                        |f, p| chiral(holder, f, p, i).0,
+                    )
+                } else {
+                    keep.terms::<false>(
+                        &mut seen,
+                        fills,
+                        &mut kept_terms,
+                        &mut kept_against,
+                        |f, p| chiral(holder, f, p, i).0,
+                    )
+                };
                 kept[c] = Kept {
                     stamp: stamp.all[c],
                     epoch,
