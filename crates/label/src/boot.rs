@@ -416,47 +416,62 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
     // rotations as well as all of them do at a fraction of the cost.
     let coarse_cloud = CoarseCloud::new(points, &data_centre, COARSE_CAP, &model.coarse_grid);
     // Only the best rotations matter (the candidates are picked from the top of the ranking), so a rotation
-    // whose partial sum already exceeds the worst of the best KEEP found so far is dropped early: the sum only
-    // grows.
-    const KEEP: usize = 64;
-    let mut scored: Vec<(f64, usize)> = Vec::with_capacity(KEEP + 1);
-    let mut limit = f64::INFINITY;
+    // whose partial sum already exceeds the worst of the best `keep` found so far is dropped early: the sum only
+    // grows. The ranking is by (sum, rotation), a rotation inserted after the equal sums before it.
     let per = model.coarse.len().max(1);
-    for (k, (rotated, cells)) in model
-        .grid_coarse
-        .chunks_exact(per)
-        .zip(model.grid_cells.chunks_exact(per))
-        .enumerate()
-    {
-        let mut s = 0.0;
-        for (rq, &cell) in rotated.iter().zip(cells) {
-            s += coarse_cloud.nearest2_capped(&data_centre, rq, cell);
+    let rank = |keep: usize| -> Vec<(f64, usize)> {
+        let coarse = coarse_cloud.view();
+        let mut scored: Vec<(f64, usize)> = Vec::with_capacity(keep + 1);
+        let mut limit = f64::INFINITY;
+        for (k, (rotated, cells)) in model
+            .grid_coarse
+            .chunks_exact(per)
+            .zip(model.grid_cells.chunks_exact(per))
+            .enumerate()
+        {
+            let s = coarse.sum_below(&data_centre, rotated, cells, limit);
             if s > limit {
+                continue;
+            }
+            let at = scored.partition_point(|e| e.0 <= s);
+            scored.insert(at, (s, k));
+            if scored.len() > keep {
+                scored.pop();
+            }
+            if scored.len() == keep {
+                limit = scored[keep - 1].0;
+            }
+        }
+        scored
+    };
+    // The distinct hypotheses from the top of a ranking: neighbours on the grid refine to the same optimum.
+    let wanted = options.candidates.max(1);
+    let choose = |scored: &[(f64, usize)]| -> Vec<Rotation3<f64>> {
+        let mut chosen: Vec<Rotation3<f64>> = Vec::new();
+        for (_, k) in scored {
+            let r = model.grid[*k];
+            if chosen.iter().all(|c| c.angle_to(&r) > 0.6) {
+                chosen.push(r);
+            }
+            if chosen.len() >= wanted {
                 break;
             }
         }
-        if s > limit {
-            continue;
-        }
-        let at = scored.partition_point(|e| e.0 <= s);
-        scored.insert(at, (s, k));
-        if scored.len() > KEEP {
-            scored.pop();
-        }
-        if scored.len() == KEEP {
-            limit = scored[KEEP - 1].0;
-        }
-    }
-    let mut chosen: Vec<Rotation3<f64>> = Vec::new();
-    for (_, k) in &scored {
-        let r = model.grid[*k];
-        // Distinct hypotheses only: neighbours on the grid refine to the same optimum.
-        if chosen.iter().all(|c| c.angle_to(&r) > 0.6) {
-            chosen.push(r);
-        }
-        if chosen.len() >= options.candidates.max(1) {
-            break;
-        }
+        chosen
+    };
+    // The candidates are found within the top dozen of the ranking in every boot of the soma benches, so the
+    // best FIRST are ranked first, and the best KEEP only when those do not give them all. The best `keep` of a
+    // ranking are the first `keep` of the full ranking, whatever `keep` is: a rotation among them has a sum no
+    // higher than the worst kept at every point of the search (partial sums of non-negative terms never exceed
+    // the whole, and the limit only falls to the final worst kept), so it is never dropped, and its sum is the
+    // same terms added in the same order. So the best FIRST are the first FIRST of the best KEEP, and the
+    // candidates picked from them, when they give them all, are those the best KEEP give. A smaller ranking
+    // tightens the limit sooner, and more rotations are dropped after a few markers.
+    const FIRST: usize = 16;
+    const KEEP: usize = 64;
+    let mut chosen = choose(&rank(FIRST));
+    if chosen.len() < wanted {
+        chosen = choose(&rank(KEEP));
     }
     let mut assigner = Assigner::new();
     let spacing = Spacing::new(model, points);
@@ -568,19 +583,32 @@ fn refine_below(
     // distances. Nearly every pair is far beyond the gate and is ruled out on its squared distance, with a margin
     // far above rounding; the root (`norm` is that root, so the same cost to the bit) is taken only for the rest,
     // where a root for each of the n × m pairs was a tenth of the refinement.
+    //
+    // A point farther along the spacing's cloud's axis than `reach`, a little over the gate, is over `lim2` by
+    // far more than rounding, so only the cloud's run within `reach` of each prediction is measured (a point
+    // with a NaN coordinate, left out of the cloud, has a NaN distance, which no gate admits), the squared
+    // distance summed as `norm_squared` sums it; the row's few pairs are then put in point order.
     let gate = options.gate_mm;
     let lim2 = gate * gate * (1.0 + 1e-9);
+    let reach = if gate >= 1e-150 {
+        gate * (1.0 + 1e-6)
+    } else {
+        f64::INFINITY
+    };
     let mut near = Vec::with_capacity(2 * n);
     for (i, p) in pred.iter().enumerate() {
-        for (j, q) in points.iter().enumerate() {
-            let d2 = (q - p).norm_squared();
+        let first = near.len();
+        spacing.cloud.each_within(p, reach, |j, d2| {
             if d2 > lim2 {
-                continue;
+                return;
             }
             let c = d2.sqrt();
             if c.is_finite() && c < gate {
                 near.push((i, j, c));
             }
+        });
+        if near.len() > first + 1 {
+            near[first..].sort_unstable_by_key(|e| e.1);
         }
     }
     let mut assignment = assigner.assign_pairs(n, m, &near, &vec![gate; n]);
@@ -1378,6 +1406,9 @@ fn segment_icp(
 
 /// ICP with a shrinking cut-off: each template point is paired with its nearest data point, pairs beyond the
 /// cut-off are ignored, and the rigid fit is re-estimated (Besl & McKay 1992, trimmed as in Chetverikov 2002).
+// Not inlined: it runs a few times a boot, and inlined into `boot` it cost 0.1M instructions more a bench
+// (measured, in the code around it rather than in itself).
+#[inline(never)]
 fn trimmed_icp(
     reference: &[Point3<f64>],
     points: &[Point3<f64>],
@@ -1638,6 +1669,23 @@ impl SortedCloud {
         k
     }
 
+    /// Each point whose offset from `q` along the axis is under `reach` either way (as the distance computes it),
+    /// with its input index and its squared distance from `q`, `(dx² + dy²) + dz²` as `norm_squared` sums it;
+    /// in the axis order.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    fn each_within(&self, q: &Point3<f64>, reach: f64, mut each: impl FnMut(usize, f64)) {
+        let qa = q[self.axis];
+        let from = self.run_start(qa, reach);
+        let (key, x, y, z, index) = self.columns();
+        for k in from..key.len() {
+            if !(key[k] - qa < reach) {
+                break;
+            }
+            let (dx, dy, dz) = (x[k] - q.x, y[k] - q.y, z[k] - q.z);
+            each(index[k], dx * dx + dy * dy + dz * dz);
+        }
+    }
+
     /// The key, coordinate and index columns cut to one length, so that one bound serves every look-up of a walk
     /// over them. Inlined so that the caller sees the equal lengths: called, the walks took 2% more instructions.
     #[inline(always)]
@@ -1798,10 +1846,12 @@ impl CoarseGrid {
 /// a query is in its cell (up to the rounding of the sum, which the margin covers), and no coordinate of it is
 /// converted nor any bound tested per query; a point too far from every query is listed in no cell.
 struct CoarseCloud {
-    /// Cell e lists `points[start[e]..start[e + 1]]`.
-    start: Vec<u32>,
+    /// Cell e lists `points[span[e].0..span[e].1]`: both ends in one entry, so that a query reads one entry
+    /// with one bound, and an empty cell is told from it alone.
+    span: Vec<(u32, u32)>,
     points: Vec<[f32; 3]>,
-    cap2: f32,
+    /// The cap's square in single precision, as a double (exactly).
+    cap2: f64,
 }
 
 impl CoarseCloud {
@@ -1811,7 +1861,7 @@ impl CoarseCloud {
         cap: f64,
         grid: &CoarseGrid,
     ) -> CoarseCloud {
-        let cap2 = (cap * cap) as f32;
+        let cap2 = f64::from((cap * cap) as f32);
         let total = grid.cells();
         // The points in single precision, those with a coordinate that is not finite left out: a distance to
         // them is NaN or infinite, never under the cap nor the least. (With a centre that is not finite every
@@ -1884,10 +1934,52 @@ impl CoarseCloud {
             listed[start[cell as usize] as usize] = single[j as usize];
         }
         CoarseCloud {
-            start,
+            span: start.windows(2).map(|w| (w[0], w[1])).collect(),
             points: listed,
             cap2,
         }
+    }
+
+    /// The cloud's lists as slices, taken once for a search's queries: read through the cloud, their pointers,
+    /// lengths and the cap were loaded again for every query.
+    fn view(&self) -> CoarseView<'_> {
+        CoarseView {
+            span: &self.span,
+            points: &self.points,
+            cap2: self.cap2,
+        }
+    }
+}
+
+/// A [`CoarseCloud`] borrowed for its queries.
+#[derive(Clone, Copy)]
+struct CoarseView<'a> {
+    span: &'a [(u32, u32)],
+    points: &'a [[f32; 3]],
+    cap2: f64,
+}
+
+impl CoarseView<'_> {
+    /// The sum of the capped squared distances of the queries `offsets` (in `cells`) in order, stopped as soon
+    /// as it is over `limit`.
+    // Out of line: written in the search's loop, the running sum went to the stack and back at every query
+    // (0.3M instructions of a 42-marker bench).
+    #[inline(never)]
+    fn sum_below(
+        &self,
+        centre: &Point3<f64>,
+        offsets: &[Vector3<f64>],
+        cells: &[u32],
+        limit: f64,
+    ) -> f64 {
+        let mut s = 0.0;
+        for (rq, &cell) in offsets.iter().zip(cells) {
+            s += self.nearest2_capped(centre, rq, cell);
+            if s > limit {
+                break;
+            }
+        }
+        s
     }
 
     /// Squared distance from `centre + offset` to the nearest point, in single precision, or the cap's square
@@ -1895,12 +1987,12 @@ impl CoarseCloud {
     // Inlined: it is called some 14,000 times a boot and does little when the cell lists nothing.
     #[inline(always)]
     fn nearest2_capped(&self, centre: &Point3<f64>, offset: &Vector3<f64>, cell: u32) -> f64 {
-        let cap2 = f64::from(self.cap2);
-        let e = cell as usize;
-        let (from, to) = (self.start[e] as usize, self.start[e + 1] as usize);
+        let cap2 = self.cap2;
+        let (from, to) = self.span[cell as usize];
         if from == to {
             return cap2;
         }
+        let (from, to) = (from as usize, to as usize);
         let q = centre + offset;
         let (qx, qy, qz) = (q.x as f32, q.y as f32, q.z as f32);
         let mut best = f32::INFINITY;
@@ -2034,6 +2126,18 @@ mod tests {
                         |keep: &[bool]| sorted.nearest_d2_capped(&q, cut, keep).min(cut * cut);
                     assert_eq!(capped(&all), least.min(cut * cut), "cut {cut}");
                     assert_eq!(capped(&keep), kept_least.min(cut * cut), "cut {cut}");
+                    // The run within `cut` on the axis: each point's squared distance as `norm_squared` has it,
+                    // every point within `cut` among them.
+                    let mut run = Vec::new();
+                    sorted.each_within(&q, cut, |j, e| run.push((j, e)));
+                    for &(j, e) in &run {
+                        assert_eq!(e.to_bits(), d2[j].to_bits(), "cut {cut}");
+                    }
+                    for (j, &e) in d2.iter().enumerate() {
+                        if e < cut * cut {
+                            assert!(run.iter().any(|x| x.0 == j), "cut {cut}");
+                        }
+                    }
                 }
                 // The coarse search's query: an offset from the centre, in its cell of the grid.
                 let (offset, cell) = (offsets[k], cells[k]);
@@ -2047,7 +2151,7 @@ mod tests {
                     })
                     .fold(f32::INFINITY, |a, b| if b < a { b } else { a });
                 assert_eq!(
-                    coarse.nearest2_capped(&centre, &offset, cell),
+                    coarse.view().nearest2_capped(&centre, &offset, cell),
                     f64::from(scan).min(cap2)
                 );
                 within += usize::from(f64::from(scan) < cap2);
