@@ -85,6 +85,11 @@ pub struct BodyModel {
     /// least 1 mm): the same for every row of every round of every boot, so worked out once here (they were a
     /// root per missing and placed marker, then a scan of all markers per row).
     grow_pairs: Vec<Vec<GrowPair>>,
+    /// The orientation checks of [`crate::consistency`], made when first asked for (see
+    /// [`crate::consistency::orientation_checks`]). They depend on `reference`, `segments`, `groups`, `bounds`
+    /// and `dynamic`, which nothing changes once they are asked for (the refit sets `dynamic` on a new model
+    /// before using it); a clone keeps them, as the copy with loose pairs dropped may (it changes `pairs` only).
+    pub(crate) orientation: std::sync::OnceLock<crate::consistency::Tetrahedra>,
     /// The template the model was made from ([`crate::refit`] starts from it).
     pub template: Template,
 }
@@ -254,6 +259,7 @@ impl BodyModel {
             coarse,
             dynamic,
             grow_pairs,
+            orientation: std::sync::OnceLock::new(),
             template: template.clone(),
         }
     }

@@ -98,7 +98,7 @@ const NONE: Held = Held {
 /// marker set and its mirror image (left and right markers of a symmetric cluster swapped); the side of the
 /// triangle's plane a far marker is on is not.
 #[derive(Debug, Clone)]
-struct Tetrahedron {
+pub(crate) struct Tetrahedron {
     a: usize,
     b: usize,
     c: usize,
@@ -155,6 +155,16 @@ fn rigid_neighbours(model: &BodyModel, i: usize) -> Vec<usize> {
         .collect();
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
     out.into_iter().take(6).map(|x| x.1).collect()
+}
+
+/// Every marker's orientation checks ([`tetrahedra`]).
+pub(crate) type Tetrahedra = Vec<Vec<Tetrahedron>>;
+
+/// The model's orientation checks, made once per model: with a standing template's large segments (HC002D's
+/// 23-marker shank and foot) making them took 75M instructions, and the first boot and the local search of both
+/// labellings each asked for them.
+pub(crate) fn orientation_checks(model: &BodyModel) -> &Tetrahedra {
+    model.orientation.get_or_init(|| tetrahedra(model))
 }
 
 /// For each marker, up to 6 orientation checks ([`Tetrahedron`]): a well-shaped triangle of the marker and two
@@ -223,33 +233,24 @@ fn tetrahedra(model: &BodyModel) -> Vec<Vec<Tetrahedron>> {
         .collect()
 }
 
-/// Every marker's orientation checks ([`Tetrahedron`]), made once, for judging one frame's labelling at a time
-/// (a boot's) as the local search judges fragments.
-pub(crate) struct OrientationChecks(Vec<Vec<Tetrahedron>>);
-
-impl OrientationChecks {
-    pub(crate) fn new(model: &BodyModel) -> OrientationChecks {
-        OrientationChecks(tetrahedra(model))
-    }
-
-    /// How many checks of a labelling (`at`: each marker's point, or `None`) agree with the reference and how
-    /// many are flipped; a check too near a plane to say counts in neither.
-    pub(crate) fn count(&self, at: &[Option<nalgebra::Point3<f64>>]) -> (usize, usize) {
-        let (mut agree, mut flipped) = (0, 0);
-        for (i, list) in self.0.iter().enumerate() {
-            let Some(p) = at[i] else { continue };
-            for t in list {
-                if let (Some(a), Some(b), Some(c)) = (at[t.a], at[t.b], at[t.c]) {
-                    match t.agrees(&p, &a, &b, &c) {
-                        Some(true) => agree += 1,
-                        Some(false) => flipped += 1,
-                        None => {}
-                    }
+/// How many orientation checks ([`orientation_checks`]) of one frame's labelling (`at`: each marker's point, or
+/// `None`; a boot's, say) agree with the reference and how many are flipped, as the local search judges
+/// fragments; a check too near a plane to say counts in neither.
+pub(crate) fn orientation_of(model: &BodyModel, at: &[Option<nalgebra::Point3<f64>>]) -> (usize, usize) {
+    let (mut agree, mut flipped) = (0, 0);
+    for (i, list) in orientation_checks(model).iter().enumerate() {
+        let Some(p) = at[i] else { continue };
+        for t in list {
+            if let (Some(a), Some(b), Some(c)) = (at[t.a], at[t.b], at[t.c]) {
+                match t.agrees(&p, &a, &b, &c) {
+                    Some(true) => agree += 1,
+                    Some(false) => flipped += 1,
+                    None => {}
                 }
             }
         }
-        (agree, flipped)
     }
+    (agree, flipped)
 }
 
 /// For each segment that is its own mirror image in the reference pose (a plane maps every marker onto a marker
@@ -794,10 +795,11 @@ pub(crate) fn improve_in(
         p.graded = p.sd.is_finite();
         p.neg_weight = -p.weight;
     }
-    let tetra = if opts.chirality > 0.0 {
-        tetrahedra(model)
+    let no_checks: Tetrahedra = vec![Vec::new(); if opts.chirality > 0.0 { 0 } else { n }];
+    let tetra: &Tetrahedra = if opts.chirality > 0.0 {
+        orientation_checks(model)
     } else {
-        vec![Vec::new(); n]
+        &no_checks
     };
     // Orientation checks of marker i at p in frame f: +w for each of its tetrahedra whose volume has the
     // reference's sign, -2w for each whose sign is flipped (a mirror image); near-flat ones say nothing.
@@ -1719,13 +1721,12 @@ mod tests {
         }
         // Counted over a labelling as a boot gives it: every check of the pose agrees, every one of its mirror
         // image is flipped, and a marker left out takes its checks with it.
-        let counts = OrientationChecks::new(&model);
         let pose: Vec<_> = r.iter().copied().map(Some).collect();
-        assert_eq!(counts.count(&pose), (checks, 0));
+        assert_eq!(orientation_of(&model, &pose), (checks, 0));
         let mut mirrored: Vec<_> = mirror.iter().copied().map(Some).collect();
-        assert_eq!(counts.count(&mirrored), (0, checks));
+        assert_eq!(orientation_of(&model, &mirrored), (0, checks));
         mirrored[0] = None;
-        let (agree, flipped) = counts.count(&mirrored);
+        let (agree, flipped) = orientation_of(&model, &mirrored);
         assert_eq!(agree, 0);
         assert!(flipped < checks);
     }

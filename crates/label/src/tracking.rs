@@ -448,14 +448,13 @@ impl State<'_> {
             if self.model.dynamic {
                 return vec![0; boots.len()];
             }
-            let checks = crate::consistency::OrientationChecks::new(self.model);
             boots
                 .iter()
                 .map(|(f, b)| {
                     let points = self.frame_points(*f);
                     let at: Vec<Option<Point3<f64>>> =
                         b.assignment.iter().map(|a| a.map(|j| points[j])).collect();
-                    checks.count(&at).1
+                    crate::consistency::orientation_of(self.model, &at).1
                 })
                 .collect()
         };
