@@ -9,6 +9,7 @@
 
 use eval::InputForm;
 use label::auto::assign_with_model;
+use std::io::Write;
 use std::process::ExitCode;
 
 #[path = "../benches/shared/soma.rs"]
@@ -57,7 +58,10 @@ fn main() -> ExitCode {
                 started.elapsed().as_secs_f64()
             })
             .fold(f64::INFINITY, f64::min);
-        println!(
+        // Written rather than printed, so that a reader closing the pipe early (`| head -1`) ends the run
+        // quietly instead of with a panic.
+        let _ = writeln!(
+            std::io::stdout(),
             "fastest of {times}: {:.2} ms, {:.0} frames/s",
             fastest * 1e3,
             input.frames() as f64 / fastest
@@ -68,7 +72,8 @@ fn main() -> ExitCode {
     labels.seconds = 0.0;
     let mut digest = std::hash::DefaultHasher::new();
     std::hash::Hash::hash(&format!("{labels:?}"), &mut digest);
-    println!(
+    let _ = writeln!(
+        std::io::stdout(),
         "labels {:016x}: {} named, {} fragments",
         std::hash::Hasher::finish(&digest),
         labels.names.iter().flatten().count(),
