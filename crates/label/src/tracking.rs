@@ -1294,6 +1294,60 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
     refine_fragments_in(model, obs, &obs.by_fragment(names.len()), names)
 }
 
+/// A neighbour a fragment's cost in [`refine_fragments_in`] reads: its marker, the template's mean distance and
+/// tolerance, and (for a cost made two ways at once) which of the two sums take its terms.
+trait CostRead: Copy {
+    fn read(self) -> (usize, f64, f64, bool, bool);
+}
+
+impl CostRead for (usize, f64, f64) {
+    #[inline(always)]
+    fn read(self) -> (usize, f64, f64, bool, bool) {
+        (self.0, self.1, self.2, true, true)
+    }
+}
+
+impl CostRead for (usize, f64, f64, bool, bool) {
+    #[inline(always)]
+    fn read(self) -> (usize, f64, f64, bool, bool) {
+        self
+    }
+}
+
+/// The terms |distance − mean| / tolerance of fragment `g` (its observations `list`) against the neighbours
+/// `reads` held by other fragments in each frame of `sample`, given to `add` one by one with the read's two flags,
+/// frame by frame and each frame in `reads`' order. Out of line, with `add` inlined into it: written in the
+/// closures of [`refine_fragments_in`], short of registers, the loop read the points' slice from the stack and
+/// took the sums there and back at every term; here the slice stays in registers, and so does a single sum. The
+/// same terms in the same order, so the callers' sums are the same.
+#[inline(never)]
+fn sample_terms<R: CostRead>(
+    reads: &[R],
+    points: &[Point3<f64>],
+    list: &[(usize, usize)],
+    (holder, held, n): (&[u32], &[usize], usize),
+    g: usize,
+    sample: &[usize],
+    mut add: impl FnMut(f64, bool, bool),
+) {
+    for &f in sample {
+        let Some(p) = observed_in(list, f).map(|k| points[k]) else {
+            continue;
+        };
+        let (holder, held) = (&holder[f * n..(f + 1) * n], &held[f * n..(f + 1) * n]);
+        for &r in reads {
+            let (k, mean, tol, one, two) = r.read();
+            let h = holder[k];
+            if h == NO_FRAGMENT || h as usize == g {
+                continue;
+            }
+            if let Some(&q) = points.get(held[k]) {
+                add(((p - q).norm() - mean).abs() / tol, one, two);
+            }
+        }
+    }
+}
+
 /// [`refine_fragments`], given the observations of each fragment (`obs.by_fragment(names.len())`): the passes after the
 /// vote take the same lists, which `auto` makes once for all of them.
 pub(crate) fn refine_fragments_in(
@@ -1334,24 +1388,19 @@ pub(crate) fn refine_fragments_in(
      -> (f64, usize) {
         reads.clear();
         reads.extend(near[i].iter().filter(|x| !skip.contains(&x.0)));
-        // Both read through locals, so that the loop below keeps them in registers rather than reading them again
-        // through the closure's captures at every term.
-        let (reads, points) = (&reads[..], &obs.points[..]);
         let (mut c, mut cnt) = (0.0, 0);
-        for &f in sample {
-            let Some(p) = point_of(g, f) else { continue };
-            let (holder, held) = (&holder[f * n..(f + 1) * n], &held[f * n..(f + 1) * n]);
-            for &(k, mean, tol) in reads {
-                let h = holder[k];
-                if h == NO_FRAGMENT || h as usize == g {
-                    continue;
-                }
-                if let Some(&q) = points.get(held[k]) {
-                    c += ((p - q).norm() - mean).abs() / tol;
-                    cnt += 1;
-                }
-            }
-        }
+        sample_terms(
+            &reads[..],
+            &obs.points,
+            &frag_obs[g],
+            (holder, held, n),
+            g,
+            sample,
+            |t, _, _| {
+                c += t;
+                cnt += 1;
+            },
+        );
         (c, cnt)
     };
     // The cost of fragment g as marker i over `sample` without the neighbours `skip` and, at once, without those
@@ -1371,29 +1420,25 @@ pub(crate) fn refine_fragments_in(
             let (one, two) = (!skip.contains(&k), !skip_too.contains(&k));
             (one || two).then_some((k, mean, tol, one, two))
         }));
-        let (reads, points) = (&reads_both[..], &obs.points[..]);
         let ((mut c1, mut n1), (mut c2, mut n2)) = ((0.0, 0), (0.0, 0));
-        for &f in sample {
-            let Some(p) = point_of(g, f) else { continue };
-            let (holder, held) = (&holder[f * n..(f + 1) * n], &held[f * n..(f + 1) * n]);
-            for &(k, mean, tol, one, two) in reads {
-                let h = holder[k];
-                if h == NO_FRAGMENT || h as usize == g {
-                    continue;
+        sample_terms(
+            &reads_both[..],
+            &obs.points,
+            &frag_obs[g],
+            (holder, held, n),
+            g,
+            sample,
+            |t, one, two| {
+                if one {
+                    c1 += t;
+                    n1 += 1;
                 }
-                if let Some(&q) = points.get(held[k]) {
-                    let t = ((p - q).norm() - mean).abs() / tol;
-                    if one {
-                        c1 += t;
-                        n1 += 1;
-                    }
-                    if two {
-                        c2 += t;
-                        n2 += 1;
-                    }
+                if two {
+                    c2 += t;
+                    n2 += 1;
                 }
-            }
-        }
+            },
+        );
         ((c1, n1), (c2, n2))
     };
     // The names a fragment's permutation test is about (see below): its own, then its template neighbours held
