@@ -786,6 +786,7 @@ pub fn articulate(
     // The anchor scan's points fitting one side from its first point, without a spacing (a buffer for all the
     // segments).
     let mut third: Vec<usize> = Vec::new();
+    let mut second: Vec<usize> = Vec::new();
     // The segment fits below ask for nearest points thousands of times per call: over a sorted cloud. With every
     // point free it is the cloud of all of them in their order, which a boot's spacing holds already.
     let own_cloud;
@@ -936,26 +937,23 @@ pub fn articulate(
                     // first time a segment scans, the same roots as before.
                     let d = own_spacing.get_or_insert_with(|| pairwise_distances(points));
                     let m = points.len();
-                    let dist = |p: usize, q: usize| d[p * m + q];
                     // The r fitting side ac from the current p are the same for every q: listed once per p, in
-                    // the scan's order (what the scan tested for each q, with r ≠ p, tested once). A pair whose
-                    // miss is NaN is not ruled out, as in the scan's `miss > tol` test.
-                    #[allow(clippy::neg_cmp_op_on_partial_ord)]
-                    let fits = |miss: f64, tol: f64| !(miss > tol);
+                    // the scan's order (what the scan tested for each q, with r ≠ p, tested once); see
+                    // `fitting_side`.
                     'scan: for &p in near {
-                        third.clear();
-                        third.extend(near.iter().copied().filter(|&r| {
-                            r != p && fits((dist(p, r) - dac).abs(), anchor_tol(dac))
-                        }));
+                        let row = &d[p * m..(p + 1) * m];
+                        fitting_side(row, near, p, dac, &mut third);
                         if third.is_empty() {
                             continue;
                         }
-                        for &q in near {
-                            if p == q || !fits((dist(p, q) - dab).abs(), anchor_tol(dab)) {
-                                continue;
-                            }
+                        // The q fitting side ab from p, listed the same way: the scan's q in its order.
+                        fitting_side(row, near, p, dab, &mut second);
+                        for &q in &second {
+                            let row = &d[q * m..(q + 1) * m];
                             for &r in &third {
-                                if r == q || !fits((dist(q, r) - dbc).abs(), anchor_tol(dbc)) {
+                                // Over the tolerance rules the pair out; a NaN miss does not, as in
+                                // `fitting_side`.
+                                if r == q || (row[r] - dbc).abs() > anchor_tol(dbc) {
                                     continue;
                                 }
                                 // The budget spent, the scan places nothing more: it stops here.
@@ -997,6 +995,23 @@ pub fn articulate(
         }
     }
     pred
+}
+
+/// The points of `near` other than `p` whose distances from it (`row`, p's row of the frame's distances) fit a
+/// side of length `side`, in `near`'s order, into `out`: what the anchor scan of [`articulate`] tests for each
+/// point, with a pair whose miss is NaN not ruled out, as the scan's `miss > tol` test leaves it. Out of line:
+/// written in the scan, whose placements call out, the loop read the row, its length, the side and the tolerance
+/// from the stack at every point.
+#[inline(never)]
+fn fitting_side(row: &[f64], near: &[usize], p: usize, side: f64, out: &mut Vec<usize>) {
+    let tol = anchor_tol(side);
+    out.clear();
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    out.extend(
+        near.iter()
+            .copied()
+            .filter(|&r| r != p && !((row[r] - side).abs() > tol)),
+    );
 }
 
 /// A segment's anchor triangle (see [`BodyModel`]) and its sides' lengths |ab|, |ac|, |bc|.
