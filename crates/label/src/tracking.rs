@@ -189,9 +189,11 @@ struct State<'a> {
     /// Whether the frame's first pass finds its pairs by [`State::allow_near_by_name`] (see
     /// [`BY_NAME_COLUMNS`]), and the lists it reads, made by [`State::list_names`] for the frame: each column's
     /// fragment's name (`NO_FRAGMENT` for none), and each name's columns (`own_first[i]`, then `own_next[b]`,
-    /// [`NO_COLUMN`] ending them).
+    /// [`NO_COLUMN`] ending them); and the names again by position in the frame's [`SortedColumns`], which the
+    /// scan along the axis reads (in step with its points, not through the column's index).
     by_name: bool,
     col_name: Vec<u32>,
+    sorted_name: Vec<u32>,
     own_first: Vec<u32>,
     own_next: Vec<u32>,
     gate: Vec<f64>,
@@ -238,6 +240,7 @@ pub fn track(model: &BodyModel, obs: &Observations, opts: &TrackOptions) -> Trac
         dist2: Vec::new(),
         by_name: false,
         col_name: Vec::new(),
+        sorted_name: Vec::new(),
         own_first: Vec::new(),
         own_next: Vec::new(),
         gate: Vec::new(),
@@ -578,7 +581,7 @@ impl State<'_> {
         let sorted = self.sort_columns();
         self.by_name = self.cols.len() >= BY_NAME_COLUMNS;
         if self.by_name {
-            self.list_names();
+            self.list_names(&sorted);
         }
         // The pair list is a buffer kept across frames, taken out while `set` needs the whole state.
         let mut pairs = std::mem::take(&mut self.pairs);
@@ -866,9 +869,10 @@ impl State<'_> {
         self.dist2 = dist2;
     }
 
-    /// The name of each column's fragment and the columns of each name, for [`State::allow_near_by_name`] (see
-    /// `col_name`): good while `cols` and the fragments' names stay as they are.
-    fn list_names(&mut self) {
+    /// The name of each column's fragment, by column and by position in `sorted`, and the columns of each name,
+    /// for [`State::allow_near_by_name`] (see `col_name`): good while `cols`, `sorted` made of them, and the
+    /// fragments' names stay as they are.
+    fn list_names(&mut self, sorted: &SortedColumns) {
         let (col_name, own_first, own_next) =
             (&mut self.col_name, &mut self.own_first, &mut self.own_next);
         col_name.clear();
@@ -890,6 +894,9 @@ impl State<'_> {
                 None => NO_COLUMN,
             });
         }
+        self.sorted_name.clear();
+        self.sorted_name
+            .extend(sorted.order.iter().map(|&(_, b)| col_name[b as usize]));
     }
 
     /// [`State::solve`]'s allowed pairs, each row trying only the columns of `sorted` near it on the sorted axis:
@@ -951,16 +958,16 @@ impl State<'_> {
     #[inline(never)]
     fn allow_near_by_name(&mut self, sorted: &SortedColumns, bonus: f64) {
         debug_assert_eq!(self.col_name.len(), self.cols.len());
+        debug_assert_eq!(self.sorted_name.len(), sorted.order.len());
         // Taken out while the rows are scanned, so that the scan may read the rest of the state.
         let mut allowed = std::mem::take(&mut self.allowed);
-        let (col_name, own_first, own_next) = (
-            std::mem::take(&mut self.col_name),
+        let (sorted_name, own_first, own_next) = (
+            std::mem::take(&mut self.sorted_name),
             std::mem::take(&mut self.own_first),
             std::mem::take(&mut self.own_next),
         );
         let n = sorted.order.len();
-        let (order, point) = (&sorted.order[..n], &sorted.point[..n]);
-        let names = &col_name[..];
+        let (order, point, names) = (&sorted.order[..n], &sorted.point[..n], &sorted_name[..n]);
         let (points, cols, fragment_bonus) = (
             &self.obs.points[..],
             &self.cols[..],
@@ -1019,7 +1026,8 @@ impl State<'_> {
                 if v - at > reach {
                     break;
                 }
-                let name = names.get(b as usize).copied().unwrap_or(NO_FRAGMENT);
+                // The name of column b (`col_name[b]`), read by its position.
+                let name = names[s];
                 if name == i as u32 {
                     continue;
                 }
@@ -1056,7 +1064,7 @@ impl State<'_> {
             }
         }
         self.allowed = allowed;
-        (self.col_name, self.own_first, self.own_next) = (col_name, own_first, own_next);
+        (self.sorted_name, self.own_first, self.own_next) = (sorted_name, own_first, own_next);
     }
 
     /// Where marker `i` should be in frame `f` given its group mates already assigned there, and the gate.
