@@ -305,14 +305,18 @@ fn assign_once(
             let g = if kind == InputKind::Points {
                 NO_FRAGMENT
             } else {
-                let [h1, h2] = history[t];
-                let jumped = matches!((h1, h2), (Some(a), Some(b)) if (p.coords - 2.0 * a.coords + b.coords).norm() > jump);
+                // The trajectory's last two points, updated in place: made anew, the pair went to the stack and
+                // back at every point. A new fragment's first is dropped before the shift, so it keeps only `p`,
+                // as before.
+                let h = &mut history[t];
+                let jumped = matches!(*h, [Some(a), Some(b)] if (p.coords - 2.0 * a.coords + b.coords).norm() > jump);
                 if frag_of_traj[t] == NO_FRAGMENT || jumped {
                     frag_of_traj[t] = frag_traj.len() as u32;
                     frag_traj.push((t, f));
-                    history[t] = [None, None];
+                    h[0] = None;
                 }
-                history[t] = [Some(p), history[t][0]];
+                h[1] = h[0];
+                h[0] = Some(p);
                 frag_of_traj[t]
             };
             obs.points.push(p);
