@@ -1736,7 +1736,9 @@ impl SortedCloud {
             }
             let (dx, dy, dz) = (x[k] - q.x, y[k] - q.y, z[k] - q.z);
             let d = dx * dx + dy * dy + dz * dz;
-            if d < best || (d == best && index[k] < at) {
+            // Nearer, or as near with a lower index: most points are farther, which the first test alone says
+            // (a NaN distance fails it, as it failed both tests before).
+            if d <= best && (d < best || index[k] < at) {
                 (best, at) = (d, index[k]);
             }
         }
