@@ -189,9 +189,11 @@ struct State<'a> {
     /// Whether the frame's first pass finds its pairs by [`State::allow_near_by_name`] (see
     /// [`BY_NAME_COLUMNS`]), and the lists it reads, made by [`State::list_names`] for the frame: each column's
     /// fragment's name (`NO_FRAGMENT` for none), and each name's columns (`own_first[i]`, then `own_next[b]`,
-    /// [`NO_COLUMN`] ending them).
+    /// [`NO_COLUMN`] ending them); and the names again by position in the frame's [`SortedColumns`], which the
+    /// scan along the axis reads (in step with its points, not through the column's index).
     by_name: bool,
     col_name: Vec<u32>,
+    sorted_name: Vec<u32>,
     own_first: Vec<u32>,
     own_next: Vec<u32>,
     gate: Vec<f64>,
@@ -238,6 +240,7 @@ pub fn track(model: &BodyModel, obs: &Observations, opts: &TrackOptions) -> Trac
         dist2: Vec::new(),
         by_name: false,
         col_name: Vec::new(),
+        sorted_name: Vec::new(),
         own_first: Vec::new(),
         own_next: Vec::new(),
         gate: Vec::new(),
@@ -577,7 +580,7 @@ impl State<'_> {
         let sorted = self.sort_columns();
         self.by_name = self.cols.len() >= BY_NAME_COLUMNS;
         if self.by_name {
-            self.list_names();
+            self.list_names(&sorted);
         }
         // The pair list is a buffer kept across frames, taken out while `set` needs the whole state.
         let mut pairs = std::mem::take(&mut self.pairs);
@@ -865,9 +868,10 @@ impl State<'_> {
         self.dist2 = dist2;
     }
 
-    /// The name of each column's fragment and the columns of each name, for [`State::allow_near_by_name`] (see
-    /// `col_name`): good while `cols` and the fragments' names stay as they are.
-    fn list_names(&mut self) {
+    /// The name of each column's fragment, by column and by position in `sorted`, and the columns of each name,
+    /// for [`State::allow_near_by_name`] (see `col_name`): good while `cols`, `sorted` made of them, and the
+    /// fragments' names stay as they are.
+    fn list_names(&mut self, sorted: &SortedColumns) {
         let (col_name, own_first, own_next) =
             (&mut self.col_name, &mut self.own_first, &mut self.own_next);
         col_name.clear();
@@ -889,6 +893,9 @@ impl State<'_> {
                 None => NO_COLUMN,
             });
         }
+        self.sorted_name.clear();
+        self.sorted_name
+            .extend(sorted.order.iter().map(|&(_, b)| col_name[b as usize]));
     }
 
     /// [`State::solve`]'s allowed pairs, each row trying only the columns of `sorted` near it on the sorted axis:
@@ -950,16 +957,16 @@ impl State<'_> {
     #[inline(never)]
     fn allow_near_by_name(&mut self, sorted: &SortedColumns, bonus: f64) {
         debug_assert_eq!(self.col_name.len(), self.cols.len());
+        debug_assert_eq!(self.sorted_name.len(), sorted.order.len());
         // Taken out while the rows are scanned, so that the scan may read the rest of the state.
         let mut allowed = std::mem::take(&mut self.allowed);
-        let (col_name, own_first, own_next) = (
-            std::mem::take(&mut self.col_name),
+        let (sorted_name, own_first, own_next) = (
+            std::mem::take(&mut self.sorted_name),
             std::mem::take(&mut self.own_first),
             std::mem::take(&mut self.own_next),
         );
         let n = sorted.order.len();
-        let (order, point) = (&sorted.order[..n], &sorted.point[..n]);
-        let names = &col_name[..];
+        let (order, point, names) = (&sorted.order[..n], &sorted.point[..n], &sorted_name[..n]);
         let (points, cols, fragment_bonus) = (
             &self.obs.points[..],
             &self.cols[..],
@@ -1018,7 +1025,8 @@ impl State<'_> {
                 if v - at > reach {
                     break;
                 }
-                let name = names.get(b as usize).copied().unwrap_or(NO_FRAGMENT);
+                // The name of column b (`col_name[b]`), read by its position.
+                let name = names[s];
                 if name == i as u32 {
                     continue;
                 }
@@ -1055,7 +1063,7 @@ impl State<'_> {
             }
         }
         self.allowed = allowed;
-        (self.col_name, self.own_first, self.own_next) = (col_name, own_first, own_next);
+        (self.sorted_name, self.own_first, self.own_next) = (sorted_name, own_first, own_next);
     }
 
     /// Where marker `i` should be in frame `f` given its group mates already assigned there, and the gate.
@@ -1293,6 +1301,60 @@ pub fn refine_fragments(model: &BodyModel, obs: &Observations, names: &mut [Opti
     refine_fragments_in(model, obs, &obs.by_fragment(names.len()), names)
 }
 
+/// A neighbour a fragment's cost in [`refine_fragments_in`] reads: its marker, the template's mean distance and
+/// tolerance, and (for a cost made two ways at once) which of the two sums take its terms.
+trait CostRead: Copy {
+    fn read(self) -> (usize, f64, f64, bool, bool);
+}
+
+impl CostRead for (usize, f64, f64) {
+    #[inline(always)]
+    fn read(self) -> (usize, f64, f64, bool, bool) {
+        (self.0, self.1, self.2, true, true)
+    }
+}
+
+impl CostRead for (usize, f64, f64, bool, bool) {
+    #[inline(always)]
+    fn read(self) -> (usize, f64, f64, bool, bool) {
+        self
+    }
+}
+
+/// The terms |distance − mean| / tolerance of fragment `g` (its observations `list`) against the neighbours
+/// `reads` held by other fragments in each frame of `sample`, given to `add` one by one with the read's two flags,
+/// frame by frame and each frame in `reads`' order. Out of line, with `add` inlined into it: written in the
+/// closures of [`refine_fragments_in`], short of registers, the loop read the points' slice from the stack and
+/// took the sums there and back at every term; here the slice stays in registers, and so does a single sum. The
+/// same terms in the same order, so the callers' sums are the same.
+#[inline(never)]
+fn sample_terms<R: CostRead>(
+    reads: &[R],
+    points: &[Point3<f64>],
+    list: &[(usize, usize)],
+    (holder, held, n): (&[u32], &[usize], usize),
+    g: usize,
+    sample: &[usize],
+    mut add: impl FnMut(f64, bool, bool),
+) {
+    for &f in sample {
+        let Some(p) = observed_in(list, f).map(|k| points[k]) else {
+            continue;
+        };
+        let (holder, held) = (&holder[f * n..(f + 1) * n], &held[f * n..(f + 1) * n]);
+        for &r in reads {
+            let (k, mean, tol, one, two) = r.read();
+            let h = holder[k];
+            if h == NO_FRAGMENT || h as usize == g {
+                continue;
+            }
+            if let Some(&q) = points.get(held[k]) {
+                add(((p - q).norm() - mean).abs() / tol, one, two);
+            }
+        }
+    }
+}
+
 /// [`refine_fragments`], given the observations of each fragment (`obs.by_fragment(names.len())`): the passes after the
 /// vote take the same lists, which `auto` makes once for all of them.
 pub(crate) fn refine_fragments_in(
@@ -1333,24 +1395,19 @@ pub(crate) fn refine_fragments_in(
      -> (f64, usize) {
         reads.clear();
         reads.extend(near[i].iter().filter(|x| !skip.contains(&x.0)));
-        // Both read through locals, so that the loop below keeps them in registers rather than reading them again
-        // through the closure's captures at every term.
-        let (reads, points) = (&reads[..], &obs.points[..]);
         let (mut c, mut cnt) = (0.0, 0);
-        for &f in sample {
-            let Some(p) = point_of(g, f) else { continue };
-            let (holder, held) = (&holder[f * n..(f + 1) * n], &held[f * n..(f + 1) * n]);
-            for &(k, mean, tol) in reads {
-                let h = holder[k];
-                if h == NO_FRAGMENT || h as usize == g {
-                    continue;
-                }
-                if let Some(&q) = points.get(held[k]) {
-                    c += ((p - q).norm() - mean).abs() / tol;
-                    cnt += 1;
-                }
-            }
-        }
+        sample_terms(
+            &reads[..],
+            &obs.points,
+            &frag_obs[g],
+            (holder, held, n),
+            g,
+            sample,
+            |t, _, _| {
+                c += t;
+                cnt += 1;
+            },
+        );
         (c, cnt)
     };
     // The cost of fragment g as marker i over `sample` without the neighbours `skip` and, at once, without those
@@ -1370,29 +1427,25 @@ pub(crate) fn refine_fragments_in(
             let (one, two) = (!skip.contains(&k), !skip_too.contains(&k));
             (one || two).then_some((k, mean, tol, one, two))
         }));
-        let (reads, points) = (&reads_both[..], &obs.points[..]);
         let ((mut c1, mut n1), (mut c2, mut n2)) = ((0.0, 0), (0.0, 0));
-        for &f in sample {
-            let Some(p) = point_of(g, f) else { continue };
-            let (holder, held) = (&holder[f * n..(f + 1) * n], &held[f * n..(f + 1) * n]);
-            for &(k, mean, tol, one, two) in reads {
-                let h = holder[k];
-                if h == NO_FRAGMENT || h as usize == g {
-                    continue;
+        sample_terms(
+            &reads_both[..],
+            &obs.points,
+            &frag_obs[g],
+            (holder, held, n),
+            g,
+            sample,
+            |t, one, two| {
+                if one {
+                    c1 += t;
+                    n1 += 1;
                 }
-                if let Some(&q) = points.get(held[k]) {
-                    let t = ((p - q).norm() - mean).abs() / tol;
-                    if one {
-                        c1 += t;
-                        n1 += 1;
-                    }
-                    if two {
-                        c2 += t;
-                        n2 += 1;
-                    }
+                if two {
+                    c2 += t;
+                    n2 += 1;
                 }
-            }
-        }
+            },
+        );
         ((c1, n1), (c2, n2))
     };
     // The names a fragment's permutation test is about (see below): its own, then its template neighbours held
