@@ -236,7 +236,10 @@ fn tetrahedra(model: &BodyModel) -> Vec<Vec<Tetrahedron>> {
 /// How many orientation checks ([`orientation_checks`]) of one frame's labelling (`at`: each marker's point, or
 /// `None`; a boot's, say) agree with the reference and how many are flipped, as the local search judges
 /// fragments; a check too near a plane to say counts in neither.
-pub(crate) fn orientation_of(model: &BodyModel, at: &[Option<nalgebra::Point3<f64>>]) -> (usize, usize) {
+pub(crate) fn orientation_of(
+    model: &BodyModel,
+    at: &[Option<nalgebra::Point3<f64>>],
+) -> (usize, usize) {
     let (mut agree, mut flipped) = (0, 0);
     for (i, list) in orientation_checks(model).iter().enumerate() {
         let Some(p) = at[i] else { continue };
