@@ -368,7 +368,7 @@ impl State<'_> {
         }
     }
 
-    /// Whether the best first boot, short of the entrance, is still taken: only with a standing template, whose
+    /// Whether a first boot short of the entrance may still be taken: only with a standing template, whose
     /// pair checks know one pose, so that a subject who walks with the arms down against a template standing with
     /// them out (a T-pose) verifies little beyond the legs, and only when it verified
     /// [`TrackOptions::standing_entrance`] of the markers it could.
@@ -389,7 +389,8 @@ impl State<'_> {
             })
             .collect();
         // Frames with (nearly) the most markers, and of those a few spread evenly over the trial: one of them
-        // is likely to be posed like the template. The best accepted boot is kept.
+        // is likely to be posed like the template. The best accepted boot is kept (by score, or for a standing
+        // template by its orientation checks first: see below).
         let top = order.iter().map(|o| o.0).fold(f64::NEG_INFINITY, f64::max);
         let good: Vec<usize> = order
             .iter()
