@@ -34,6 +34,18 @@ const NO_COLUMN: u32 = u32::MAX;
 /// count tried, the 34-marker ones (18 points a frame on average) lose below 36. Either way gives the same pairs.
 const BY_NAME_COLUMNS: usize = 36;
 
+/// How far along the sorted axis a scan for pairs within `limit` must reach: a little more than `limit`, so that
+/// a column out of reach is over the limit's square by far more than rounding; every column when the limit is so
+/// small that its square could be subnormal.
+#[inline(always)]
+fn axis_reach(limit: f64) -> f64 {
+    if limit >= 1e-150 {
+        limit * (1.0 + 1e-6)
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// Every frame's points, with the fragment each belongs to.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Observations {
@@ -916,14 +928,8 @@ impl State<'_> {
         {
             let (lim, lim2) = gate_limits(g, bonus);
             // Only the columns whose coordinate along the axis is within `lim` of the prediction's can pass: the
-            // squared distance is at least that coordinate's difference squared, rounding included. The reach is
-            // a little more than `lim`, so that a column out of reach is over `lim2` by far more than rounding;
-            // with a limit so small that its square could be subnormal, every column is tried.
-            let reach = if lim >= 1e-150 {
-                lim * (1.0 + 1e-6)
-            } else {
-                f64::INFINITY
-            };
+            // squared distance is at least that coordinate's difference squared, rounding included.
+            let reach = axis_reach(lim);
             let at = p[sorted.axis];
             let first = allowed.len();
             let s = sorted.first_within(at, reach);
@@ -1009,13 +1015,8 @@ impl State<'_> {
             let (lim, lim2) = gate_limits(g, bonus);
             // Only the columns whose coordinate along the axis is within `g` of the prediction's can pass, but
             // for the row's own: the squared distance is at least that coordinate's difference squared, rounding
-            // included. The reach is a little more than `g`; with a gate so small that its square could be
-            // subnormal, every column is tried.
-            let reach = if g >= 1e-150 {
-                g * (1.0 + 1e-6)
-            } else {
-                f64::INFINITY
-            };
+            // included.
+            let reach = axis_reach(g);
             let at = p[sorted.axis];
             let first = allowed.len();
             let s = sorted.first_within(at, reach);
