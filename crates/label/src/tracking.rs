@@ -424,8 +424,9 @@ impl State<'_> {
         let mut best: Option<(usize, crate::boot::Boot)> = None;
         // Every boot short of the entrance that a standing fallback could take, for the vote between them below.
         let mut fallbacks: Vec<(usize, crate::boot::Boot)> = Vec::new();
-        // And every accepted one, of which a standing template takes the one fewest orientation checks deny.
-        let mut accepted: Vec<(usize, crate::boot::Boot)> = Vec::new();
+        // The scores of the accepted ones (`self.first_boots` holds their frames and names), of which a standing
+        // template takes the one fewest orientation checks deny.
+        let mut accepted_scores: Vec<f64> = Vec::new();
         for (tried, f) in picks.into_iter().enumerate() {
             if tried >= k && best.as_ref().is_some_and(|b| b.1.accepted) {
                 break;
@@ -442,9 +443,7 @@ impl State<'_> {
             let perfect = bt.accepted && bt.score < 3.0 * self.n as f64;
             if bt.accepted {
                 self.first_boots.push((f, bt.assignment.clone()));
-                if !self.model.dynamic {
-                    accepted.push((f, bt.clone()));
-                }
+                accepted_scores.push(bt.score);
             }
             if !bt.accepted && self.standing_fallback(f, &bt) {
                 fallbacks.push((f, bt.clone()));
@@ -460,21 +459,13 @@ impl State<'_> {
         // With a standing template, of several boots the one with the fewest orientation checks flipped (a
         // mirror image fits every pair distance, but not the side of a triangle a far marker is on); a template
         // from motion boots reliably, and its best score is taken.
-        let flipped = |boots: &[(usize, crate::boot::Boot)]| -> Vec<usize> {
-            if self.model.dynamic {
-                return vec![0; boots.len()];
-            }
-            boots
-                .iter()
-                .map(|(f, b)| {
-                    let points = self.frame_points(*f);
-                    let at: Vec<Option<Point3<f64>>> =
-                        b.assignment.iter().map(|a| a.map(|j| points[j])).collect();
-                    crate::consistency::orientation_of(self.model, &at).1
-                })
-                .collect()
+        let flipped = |f: usize, assignment: &[Option<usize>]| -> usize {
+            let points = self.frame_points(f);
+            let at: Vec<Option<Point3<f64>>> =
+                assignment.iter().map(|a| a.map(|j| points[j])).collect();
+            crate::consistency::orientation_of(self.model, &at).1
         };
-        let (f, bt) = if !bt.accepted {
+        let (f, assignment) = if !bt.accepted {
             // None reached the entrance: of the fallbacks, the fewest checks flipped, then the one the others
             // agree with most by the fragments they name alike (see `fragment_support`), then the lowest score.
             let support = fragment_support(
@@ -484,30 +475,39 @@ impl State<'_> {
                     .map(|(f, b)| (*f, b.assignment.as_slice()))
                     .collect::<Vec<_>>(),
             );
-            let flipped = flipped(&fallbacks);
+            // (Only a standing template has fallbacks: see `standing_fallback`.)
+            let flipped: Vec<usize> = fallbacks
+                .iter()
+                .map(|(f, b)| flipped(*f, &b.assignment))
+                .collect();
             let chosen = (0..fallbacks.len()).min_by(|&a, &b| {
                 flipped[a]
                     .cmp(&flipped[b])
                     .then(support[b].cmp(&support[a]))
                     .then(fallbacks[a].1.score.total_cmp(&fallbacks[b].1.score))
             })?;
-            fallbacks.swap_remove(chosen)
-        } else if self.model.dynamic || accepted.len() < 2 {
-            (f, bt)
+            let (f, b) = fallbacks.swap_remove(chosen);
+            (f, b.assignment)
+        } else if self.model.dynamic || self.first_boots.len() < 2 {
+            (f, bt.assignment)
         } else {
             // Accepted boots: the fewest checks flipped, then the lowest score.
-            let flipped = flipped(&accepted);
-            let chosen = (0..accepted.len())
+            let flipped: Vec<usize> = self
+                .first_boots
+                .iter()
+                .map(|(f, a)| flipped(*f, a))
+                .collect();
+            let chosen = (0..flipped.len())
                 .min_by(|&a, &b| {
                     flipped[a]
                         .cmp(&flipped[b])
-                        .then(accepted[a].1.score.total_cmp(&accepted[b].1.score))
+                        .then(accepted_scores[a].total_cmp(&accepted_scores[b]))
                 })
-                .expect("two accepted boots");
-            accepted.swap_remove(chosen)
+                .unwrap_or(0);
+            self.first_boots[chosen].clone()
         };
         self.accepted += 1;
-        self.apply_boot(f, &bt.assignment, true);
+        self.apply_boot(f, &assignment, true);
         Some(f)
     }
 
