@@ -12,7 +12,7 @@
 //!   half-widths, −w·(1 + excess / slack) (at most −3w) when it is not. A pair's weight w falls with the width of
 //!   its bounds (a rigid pair says much, a pair across a joint little). A template from a standing trial knows
 //!   one pose only ([`BodyModel::dynamic`]): it is judged on its rigid group pairs ([`BodyModel::pairs`])
-//!   instead, with their tolerance, and every distance within it scores the full w. Pair distances cannot tell a
+//!   instead, with their tolerance as the bounds, graded the same way. Pair distances cannot tell a
 //!   marker set from its mirror image (LASI and RASI swapped about a sacrum marker); orientation checks can: each
 //!   marker's triangles with two rigid neighbours, and a far marker off their plane whose side does not change,
 //!   add +w when the signed volume has the reference's sign and −2w when it is flipped. A right name gains from
@@ -331,24 +331,20 @@ struct Pair {
 }
 
 impl Pair {
-    /// The check's score at distance `d` (see `pair_score_with` in [`improve`]): in a template from motion
-    /// (`dynamic`) graded on the calibration's spread when `sharp` and the pair has one, else on its bounds.
+    /// The check's score at distance `d` (see `pair_score_with` in [`improve`]): graded on the calibration's
+    /// spread when `sharp` and the pair has one (only a template from motion has), else on its bounds.
     ///
     /// It is written for the fewest instructions per pair (it is made hundreds of thousands of times a trial) with
-    /// the same value to the bit as `excess = (lo - d).max(d - hi)`, `excess <= 0` inside, and `w·(1 − grade·t²)`
-    /// with grade 1 in a template from motion and 0 in a standing one: lo − d ≤ 0 exactly when d ≥ lo (a
-    /// difference of floats is zero only when they are equal), so inside is d within [lo, hi]; outside, one of the
-    /// two is positive, and the larger is what the NaN-aware maximum gives (a NaN distance falls outside both ways
-    /// and scores −3w both ways); 1·t is t, and 1 − 0·t² is 1 for the finite t of a distance within the bounds.
-    /// The bounds are finite (`neighbour_pairs` keeps pairs with a finite lower bound and a middle under 450 mm; a
-    /// standing template's are a mean ± a tolerance). Inlined always: the loop of the quick scores passes the
-    /// template's kind and the grading as constants, which take their tests out of it.
+    /// the same value to the bit as `excess = (lo - d).max(d - hi)`, `excess <= 0` inside, and `w·(1 − t²)`:
+    /// lo − d ≤ 0 exactly when d ≥ lo (a difference of floats is zero only when they are equal), so inside is d
+    /// within [lo, hi]; outside, one of the two is positive, and the larger is what the NaN-aware maximum gives (a
+    /// NaN distance falls outside both ways and scores −3w both ways). The bounds are finite (`neighbour_pairs`
+    /// keeps pairs with a finite lower bound and a middle under 450 mm; a standing template's are a mean ± a
+    /// tolerance). Inlined always: the loop of the quick scores passes the grading as a constant, which takes its
+    /// test out of it.
     #[inline(always)]
-    fn score(&self, d: f64, dynamic: bool, sharp: bool) -> f64 {
+    fn score(&self, d: f64, sharp: bool) -> f64 {
         if (d >= self.lo) & (d <= self.hi) {
-            if !dynamic {
-                return self.weight;
-            }
             let t = if sharp && self.graded {
                 ((d - self.mean) / self.spread).clamp(-1.0, 1.0)
             } else {
@@ -365,7 +361,7 @@ impl Pair {
 
 /// The sums `(s, top)` with the checks `near` of one frame added on, one by one, `dist` holding the distance to
 /// each marker's holder (−1 for none): `top` only on the bounds (not `SHARP`), the one score whose best is read.
-fn frame_pairs<const DYNAMIC: bool, const SHARP: bool>(
+fn frame_pairs<const SHARP: bool>(
     near: &[Pair],
     dist: &[f64],
     (mut s, mut top): (f64, f64),
@@ -375,7 +371,7 @@ fn frame_pairs<const DYNAMIC: bool, const SHARP: bool>(
         if d < 0.0 {
             continue;
         }
-        s += pair.score(d, DYNAMIC, SHARP);
+        s += pair.score(d, SHARP);
         if !SHARP {
             top += pair.weight;
         }
@@ -388,7 +384,7 @@ fn frame_pairs<const DYNAMIC: bool, const SHARP: bool>(
 /// (For the checks before and after a move: the frame's row taken once and the template's kind a constant of the
 /// loop, not an index and a test per pair.)
 #[inline(always)]
-fn held_pairs<const DYNAMIC: bool>(
+fn held_pairs(
     near: &[Pair],
     row: &[Held],
     points: &[nalgebra::Point3<f64>],
@@ -405,7 +401,7 @@ fn held_pairs<const DYNAMIC: bool>(
         if fh == c {
             continue;
         }
-        each(pair.score((p - points[h.obs()]).norm(), DYNAMIC, true), fh);
+        each(pair.score((p - points[h.obs()]).norm(), true), fh);
     }
 }
 
@@ -427,7 +423,7 @@ impl Keep<'_> {
     /// (`seen` not yet `fills`) to `against`; returns the sum with the move's halves and the plain sum. Out of
     /// line: in the scoring closure its sums and buffers went to the stack and back at every term.
     #[inline(never)]
-    fn terms<const DYNAMIC: bool>(
+    fn terms(
         &self,
         seen: &mut [u32],
         fills: u32,
@@ -448,7 +444,7 @@ impl Keep<'_> {
                     against.push(fh as u32);
                 }
             };
-            held_pairs::<DYNAMIC>(self.near, row, self.points, &p, self.c, add);
+            held_pairs(self.near, row, self.points, &p, self.c, add);
             let v = chiral(f, &p);
             s += v;
             alone += v;
@@ -839,11 +835,12 @@ pub(crate) fn improve_in(
     // their edge. Without this, markers a few centimetres apart (fingertips, a forefoot's three) fit each other's
     // names nearly as well as their own: the hand of recording.tsv has a middle fingertip 66 ± 1.5 mm from its
     // middle phalanx, 70 mm from the ring finger's, both well inside bounds widened by 5 mm + 10 %. A standing
-    // template's bounds are one pose plus a tolerance: there every distance inside them counts in full.
+    // template's bounds are one pose plus a tolerance, graded from their middle the same way: scoring every
+    // distance inside them in full left HC002D's wrist bar (62 mm, its markers 56 and 67 mm from the hand's, 59
+    // and 68 in the static, tolerance 13 mm) swapped over the whole walk with its static's template (soma + so3
+    // seed 1, clean + so3 seed 5: 97 %), as the swap fitted as well as the truth; graded, both are 100 %.
     // (The check itself is `Pair::score`.)
-    let dynamic = model.dynamic;
-    let pair_score_with =
-        move |p: &Pair, d: f64, sharp: bool| -> f64 { p.score(d, dynamic, sharp) };
+    let pair_score_with = |p: &Pair, d: f64, sharp: bool| -> f64 { p.score(d, sharp) };
     // The score of a move's fragments (`local`) under the current `holder`/`names` is the sum, in the move's order,
     // of each named one's part times its sample weight; pairs inside the move count half from each side. This is
     // one fragment's part, `None` for a fragment with no name; `member` flags the move's fragments (a lookup per
@@ -856,11 +853,7 @@ pub(crate) fn improve_in(
                 let p = obs.points[k];
                 let row = &holder[f * n..(f + 1) * n];
                 let add = |v: f64, fh: usize| s += if member[fh] { 0.5 * v } else { v };
-                if dynamic {
-                    held_pairs::<true>(&near[i], row, &obs.points, &p, c, add);
-                } else {
-                    held_pairs::<false>(&near[i], row, &obs.points, &p, c, add);
-                }
+                held_pairs(&near[i], row, &obs.points, &p, c, add);
                 s += chiral(holder, f, &p, i).0;
             }
             Some(s)
@@ -923,11 +916,10 @@ pub(crate) fn improve_in(
                      sharp: bool,
                      (mut s, mut top): (f64, f64)|
      -> (f64, f64) {
-        (s, top) = match (dynamic, sharp) {
-            (true, true) => frame_pairs::<true, true>(&near[i], dist, (s, top)),
-            (true, false) => frame_pairs::<true, false>(&near[i], dist, (s, top)),
-            (false, true) => frame_pairs::<false, true>(&near[i], dist, (s, top)),
-            (false, false) => frame_pairs::<false, false>(&near[i], dist, (s, top)),
+        (s, top) = if sharp {
+            frame_pairs::<true>(&near[i], dist, (s, top))
+        } else {
+            frame_pairs::<false>(&near[i], dist, (s, top))
         };
         let (cs, ct) = chiral(holder, f, &obs.points[k], i);
         (s + cs, if sharp { top } else { top + ct })
@@ -1162,23 +1154,13 @@ pub(crate) fn improve_in(
                     c,
                     member,
                 };
-                let (s, alone) = if dynamic {
-                    keep.terms::<true>(
-                        &mut seen,
-                        fills,
-                        &mut kept_terms,
-                        &mut kept_against,
-                        |f, p| chiral(holder, f, p, i).0,
-                    )
-                } else {
-                    keep.terms::<false>(
-                        &mut seen,
-                        fills,
-                        &mut kept_terms,
-                        &mut kept_against,
-                        |f, p| chiral(holder, f, p, i).0,
-                    )
-                };
+                let (s, alone) = keep.terms(
+                    &mut seen,
+                    fills,
+                    &mut kept_terms,
+                    &mut kept_against,
+                    |f, p| chiral(holder, f, p, i).0,
+                );
                 kept[c] = Kept {
                     stamp: stamp.all[c],
                     epoch,
