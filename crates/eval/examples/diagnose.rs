@@ -75,8 +75,8 @@ fn main() {
         },
         ..AutoOptions::default()
     };
-    // DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check,refit,pose_free switches those passes off, to
-    // see what they change.
+    // DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check,refit,pose_free,segment_place switches those
+    // passes off, to see what they change.
     let off = std::env::var("DIAG_OFF").unwrap_or_default();
     let options = AutoOptions {
         swap_chains: options.swap_chains.filter(|_| !off.contains("swap_chains")),
@@ -85,6 +85,7 @@ fn main() {
         loose_pairs: options.loose_pairs.filter(|_| !off.contains("loose_pairs")),
         refit: options.refit.filter(|_| !off.contains("refit")),
         pose_free: options.pose_free.filter(|_| !off.contains("pose_free")),
+        segment_place: options.segment_place && !off.contains("segment_place"),
         cross_boots: if off.contains("cross_check") {
             0
         } else {

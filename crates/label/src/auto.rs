@@ -94,6 +94,9 @@ pub struct AutoOptions {
     /// shows rigid ([`crate::pose_free`]); `None` turns it off. Templates from motion do without: on S09 with
     /// the PronetoRun template it named head and forearm fragments that broke their segments' distances.
     pub pose_free: Option<crate::pose_free::PoseFreeOptions>,
+    /// With a standing template: a segment's names renamed among themselves when that puts its fragments much
+    /// nearer the template's positions for them ([`crate::segment_place`]).
+    pub segment_place: bool,
     /// A standing template's segments and pair statistics refitted from the trial it has labelled, which is
     /// then labelled again with them ([`crate::refit`]); `None` labels once.
     pub refit: Option<crate::refit::RefitOptions>,
@@ -118,6 +121,7 @@ impl Default for AutoOptions {
             swap_chains: Some(crate::swap_chains::SwapChainOptions::default()),
             loose_pairs: Some(crate::loose_pairs::LoosePairOptions::default()),
             pose_free: Some(crate::pose_free::PoseFreeOptions::default()),
+            segment_place: true,
             refit: Some(crate::refit::RefitOptions::default()),
         }
     }
@@ -454,6 +458,21 @@ fn assign_once(
         // Knots the passes above leave (a wrong name blocking the right fragment), then names for what they free.
         if let Some(co) = &options.consistency
             && crate::consistency::improve_in(model, &obs, &frag_obs, &mut frag_names, co) > 0
+        {
+            crate::tracking::name_leftovers_in(
+                model,
+                &obs,
+                &frag_obs,
+                &mut frag_names,
+                &options.leftovers,
+            );
+        }
+        // A standing template's segments whose names the boot turned (a pelvis triangle a third of a turn round),
+        // which no pair within the segment sees, put back where the template holds them; then names for the
+        // markers that frees. Before the local search, it changed nothing on the trials of ../shared/data.
+        if standing
+            && options.segment_place
+            && !crate::segment_place::put_back(model, &obs, &frag_obs, &mut frag_names).is_empty()
         {
             crate::tracking::name_leftovers_in(
                 model,

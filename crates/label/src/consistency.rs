@@ -1590,21 +1590,7 @@ mod tests {
 
     /// Every column of a labelled trial as one fragment.
     fn fragments_of(trial: &trial::Trial) -> Observations {
-        let mut o = Observations {
-            frames: trial.frames(),
-            start: vec![0],
-            ..Default::default()
-        };
-        for f in 0..trial.frames() {
-            for t in 0..trial.markers() {
-                if let Some(p) = trial.get(f, t) {
-                    o.points.push(p);
-                    o.fragment.push(t as u32);
-                }
-            }
-            o.start.push(o.points.len());
-        }
-        o
+        Observations::one_fragment_per_column(trial)
     }
 
     /// A small linear congruential generator for the tests' shuffled inputs (the same numbers every run).

@@ -32,6 +32,7 @@ pub mod pose_free;
 pub mod refit;
 pub mod registration;
 pub mod report;
+pub mod segment_place;
 pub mod sporadic;
 pub mod swap_chains;
 pub mod synthetic;

@@ -670,20 +670,7 @@ mod tests {
             walk =
                 trial::Trial::from_points(labels, walk.rate_hz, points).expect("one more column");
         }
-        let mut obs = Observations {
-            frames: walk.frames(),
-            ..Default::default()
-        };
-        for f in 0..walk.frames() {
-            obs.start.push(obs.points.len());
-            for c in 0..walk.markers() {
-                if let Some(p) = walk.get(f, c) {
-                    obs.points.push(p);
-                    obs.fragment.push(c as u32);
-                }
-            }
-        }
-        obs.start.push(obs.points.len());
+        let obs = Observations::one_fragment_per_column(&walk);
         let index = |name: &str| model.names.iter().position(|m| m == name).map(|i| i as u32);
         let looked_for =
             |name: &str| name.ends_with("ELB") || name.ends_with("WA") || name == "stray";

@@ -62,6 +62,26 @@ impl Observations {
         self.start[f]..self.start[f + 1]
     }
 
+    /// A labelled trial as observations with one fragment per column (the column's index), for tests.
+    #[cfg(test)]
+    pub(crate) fn one_fragment_per_column(trial: &trial::Trial) -> Observations {
+        let mut o = Observations {
+            frames: trial.frames(),
+            start: vec![0],
+            ..Default::default()
+        };
+        for f in 0..trial.frames() {
+            for t in 0..trial.markers() {
+                if let Some(p) = trial.get(f, t) {
+                    o.points.push(p);
+                    o.fragment.push(t as u32);
+                }
+            }
+            o.start.push(o.points.len());
+        }
+        o
+    }
+
     /// The (frame, observation index) pairs of each of the first `nf` fragments, in frame order.
     pub fn by_fragment(&self, nf: usize) -> Vec<Vec<(usize, usize)>> {
         // Each list made at its final size: grown one push at a time, their reallocations were most of the cost.
