@@ -12,7 +12,7 @@
 //!   half-widths, −w·(1 + excess / slack) (at most −3w) when it is not. A pair's weight w falls with the width of
 //!   its bounds (a rigid pair says much, a pair across a joint little). A template from a standing trial knows
 //!   one pose only ([`BodyModel::dynamic`]): it is judged on its rigid group pairs ([`BodyModel::pairs`])
-//!   instead, with their tolerance as the bounds, graded the same way. Pair distances cannot tell a
+//!   instead, with their tolerance as the bounds, graded over twice their width. Pair distances cannot tell a
 //!   marker set from its mirror image (LASI and RASI swapped about a sacrum marker); orientation checks can: each
 //!   marker's triangles with two rigid neighbours, and a far marker off their plane whose side does not change,
 //!   add +w when the signed volume has the reference's sign and −2w when it is flipped. A right name gains from
@@ -319,7 +319,8 @@ struct Pair {
     mean: f64,
     sd: f64,
     weight: f64,
-    /// The bounds' middle and half-width (at least 1e-9), and the spread SPREAD_SDS·sd + SPREAD_MM (NaN with `sd`):
+    /// The bounds' middle and half-width (at least 1e-9; a standing template's widened by
+    /// [`STANDING_GRADE_WIDTH`]), and the spread SPREAD_SDS·sd + SPREAD_MM (NaN with `sd`):
     /// the grading's divisors, computed once per pair with the same operations as before rather than per check.
     mid: f64,
     half: f64,
@@ -453,6 +454,16 @@ impl Keep<'_> {
         (s, alone)
     }
 }
+
+/// A standing template's pair checks are graded over this many times their tolerance: a distance at the
+/// tolerance's edge still scores 3/4 of the weight. Mean accuracy of `eval` (clean and soma, seeds 1-10) with every
+/// distance inside the tolerance scoring in full, graded over the tolerance, over 1.41 times and over twice it:
+/// - static-calibrated (HC002D's walk and turn, subject01's T-pose walk; each rotation; 180 runs): 99.32, 99.47,
+///   99.46, 99.47;
+/// - standing templates made from the fullest frame of eight other trials (30 copies with 0.5 mm noise; + yaw;
+///   160 runs): 98.04, 98.04, 98.18, 98.23. Graded over the tolerance, ballet_reduced lost its chest marker
+///   (clean seed 1: 97.56 -> 90.24).
+const STANDING_GRADE_WIDTH: f64 = 2.0;
 
 /// A pair check in a template from motion scores nothing beyond this many standard deviations of the pair's
 /// calibrated distance, plus [`SPREAD_MM`] for a template from another session (markers put back a few millimetres
@@ -790,6 +801,9 @@ pub(crate) fn improve_in(
     for p in near.iter_mut().flatten() {
         p.mid = 0.5 * (p.lo + p.hi);
         p.half = (0.5 * (p.hi - p.lo)).max(1e-9);
+        if !model.dynamic {
+            p.half *= STANDING_GRADE_WIDTH;
+        }
         p.spread = SPREAD_SDS * p.sd + SPREAD_MM;
         p.graded = p.sd.is_finite();
         p.neg_weight = -p.weight;
@@ -835,10 +849,11 @@ pub(crate) fn improve_in(
     // their edge. Without this, markers a few centimetres apart (fingertips, a forefoot's three) fit each other's
     // names nearly as well as their own: the hand of recording.tsv has a middle fingertip 66 ± 1.5 mm from its
     // middle phalanx, 70 mm from the ring finger's, both well inside bounds widened by 5 mm + 10 %. A standing
-    // template's bounds are one pose plus a tolerance, graded from their middle the same way: scoring every
-    // distance inside them in full left HC002D's wrist bar (62 mm, its markers 56 and 67 mm from the hand's, 59
-    // and 68 in the static, tolerance 13 mm) swapped over the whole walk with its static's template (soma + so3
-    // seed 1, clean + so3 seed 5: 97 %), as the swap fitted as well as the truth; graded, both are 100 %.
+    // template's bounds are one pose plus a tolerance, graded from their middle more gently
+    // (`STANDING_GRADE_WIDTH`): scoring every distance inside them in full left HC002D's wrist bar (62 mm, its
+    // markers 56 and 67 mm from the hand's, 59 and 68 in the static, tolerance 13 mm) swapped over the whole walk
+    // with its static's template in clean + so3 seed 5 (97 %; 100 % graded), as the swap fitted as well as the
+    // truth.
     // (The check itself is `Pair::score`.)
     let pair_score_with = |p: &Pair, d: f64, sharp: bool| -> f64 { p.score(d, sharp) };
     // The score of a move's fragments (`local`) under the current `holder`/`names` is the sum, in the move's order,
