@@ -177,6 +177,22 @@ fn both_labellings_are_judged_on_the_same_pairs() {
     assert_accuracy(&e, 0.999, "walk");
 }
 
+/// HC002D's pelvis (SACR, RASI, LASI) is a triangle of 168, 170 and 168 mm, whose names turned a third of a turn
+/// fit every pair within it. Labelling the whole turn about the vertical (clean, seed 3) against the static's
+/// template, the names ended with SACR's point named as the lab's virtual hip joint centre and LASI unnamed over
+/// the whole trial (measured 0.9701); put back where the template holds them, all are right: measured 1.0.
+#[test]
+fn a_pelvis_whose_names_fit_it_turned_is_named_where_the_template_holds_it() {
+    let e = static_calibrated(
+        HC002D_STATIC,
+        "biomechzoo-mcgill--HC002D__Turn__HC002D25.c3d",
+        Protocol::Clean,
+        Rotate::Yaw,
+        3,
+    );
+    assert_accuracy(&e, 0.999, "turn");
+}
+
 /// The standing template ties the hanging left wrist to the left hip bone (its group is topped up with its nearest
 /// neighbours). Walking, the wrist swings, and the labeller stops checking that pair; the quality report says so and
 /// no longer lists it as out of tolerance in all 255 frames, as it did.
