@@ -193,6 +193,23 @@ fn a_pelvis_whose_names_fit_it_turned_is_named_where_the_template_holds_it() {
     assert_accuracy(&e, 0.999, "turn");
 }
 
+/// HC002D's left wrist bar and hand marker are 56, 67 and 62 mm apart walking, 59, 68 and 66 in the static: swapped,
+/// the bar's names fit the static's template within the boot's tolerance (13 mm) as well as the truth. Labelling
+/// the turn under soma about the vertical (seed 6) kept them swapped over the whole trial (measured 0.9690) until
+/// chains of swapped names were looked for on a standing template's segments, held to the static's distances
+/// within 4 mm + 3 %: measured 1.0.
+#[test]
+fn a_wrist_bar_whose_names_fit_swapped_is_not_swapped_over_the_turn() {
+    let e = static_calibrated(
+        HC002D_STATIC,
+        "biomechzoo-mcgill--HC002D__Turn__HC002D25.c3d",
+        Protocol::Soma,
+        Rotate::Yaw,
+        6,
+    );
+    assert_accuracy(&e, 0.999, "turn");
+}
+
 /// The standing template ties the hanging left wrist to the left hip bone (its group is topped up with its nearest
 /// neighbours). Walking, the wrist swings, and the labeller stops checking that pair; the quality report says so and
 /// no longer lists it as out of tolerance in all 255 frames, as it did.

@@ -9,6 +9,11 @@
 //! fragment outside the chain overlaps one inside it under those names, so the swap never names a marker twice in
 //! a frame. A swap is kept when the chain's fragments then fit the template's pair distances to the other markers
 //! clearly better: most of its checks that failed pass.
+//!
+//! With a standing template the checks are each segment's own pairs held close to the static's distances
+//! ([`segment_pairs`]), and the pairs tried are a segment's markers: a static measures a rigid cluster to a
+//! millimetre, and the boot's tolerance, made for the skin and pose of a whole body, lets a near-equilateral
+//! cluster's names fit swapped (HC002D's wrist bar and hand marker).
 
 use crate::boot::BodyModel;
 use crate::tracking::Observations;
@@ -85,7 +90,8 @@ impl Checked {
 }
 
 /// The pairs checked for each marker: its neighbours' bounds (`near`, from [`BodyModel::neighbour_pairs`]: the
-/// range the calibration saw, widened).
+/// range the calibration saw, widened); in a standing template, its segment's markers (`near` from
+/// [`segment_pairs`]) within [`STANDING_MM`] + [`STANDING_SHARE`] of the static's distance.
 fn checks(model: &BodyModel, near: &[Vec<(usize, f64, f64)>]) -> Vec<Vec<Check>> {
     let n = model.len();
     near.iter()
@@ -93,7 +99,12 @@ fn checks(model: &BodyModel, near: &[Vec<(usize, f64, f64)>]) -> Vec<Vec<Check>>
         .map(|(i, list)| {
             list.iter()
                 .map(|&(k, mid, _)| {
-                    let (lo, hi) = model.bounds[i * n + k];
+                    let (lo, hi) = if model.dynamic {
+                        model.bounds[i * n + k]
+                    } else {
+                        let tol = STANDING_MM + STANDING_SHARE * mid;
+                        (mid - tol, mid + tol)
+                    };
                     Check {
                         other: k,
                         lo,
@@ -102,6 +113,40 @@ fn checks(model: &BodyModel, near: &[Vec<(usize, f64, f64)>]) -> Vec<Vec<Check>>
                     }
                 })
                 .collect()
+        })
+        .collect()
+}
+
+/// How far a standing template's pair may be from the static's distance and still pass a check here: millimetres,
+/// and a share of the distance. The static measures a rigid cluster's distances to a millimetre; the walk's skin
+/// moves them a few: HC002D's wrist bar and hand marker (56, 67 and 62 mm apart walking, 59, 68 and 66 standing)
+/// within 3.2 mm, where swapping the bar's two names puts them 8 and 12 mm off. The boot's tolerance (13 mm for
+/// these) takes in both.
+const STANDING_MM: f64 = 4.0;
+const STANDING_SHARE: f64 = 0.03;
+
+/// For each marker of a standing template's segment of three or more, the segment's other markers, as
+/// [`BodyModel::neighbour_pairs`] gives neighbours: (marker, the static's distance, 0). A standing template's
+/// groups are topped up with the markers nearest in the static's pose, which move apart in the trial (the hanging
+/// wrist and the thigh); a segment of three or more is what it holds together.
+fn segment_pairs(model: &BodyModel) -> Vec<Vec<(usize, f64, f64)>> {
+    let n = model.len();
+    (0..n)
+        .map(|i| match model.segment_of[i] {
+            Some(s) if model.segments[s].len() >= 3 => model.segments[s]
+                .iter()
+                .filter(|&&k| k != i)
+                .map(|&k| {
+                    let mean = model.spread[i * n + k].0;
+                    let d = if mean.is_finite() {
+                        mean
+                    } else {
+                        (model.reference[i] - model.reference[k]).norm()
+                    };
+                    (k, d, 0.0)
+                })
+                .collect(),
+            _ => Vec::new(),
         })
         .collect()
 }
@@ -130,8 +175,9 @@ pub(crate) fn swap_chains_in(
     let nf = names.len();
     // A standing template's bounds are one pose plus a tolerance, and its rigid groups take in markers of two
     // bones (HC002D's shank and foot): errors against them come from the motion as much as from the names, and
-    // swapping on them lost 2 points of the static-calibrated turn.
-    if n < 3 || nf == 0 || !model.dynamic {
+    // swapping on them lost 2 points of the static-calibrated turn. There the checks are its segments' own pairs,
+    // held to the static's distances more tightly ([`segment_pairs`]).
+    if n < 3 || nf == 0 {
         return 0;
     }
     let frames = obs.frames;
@@ -149,7 +195,11 @@ pub(crate) fn swap_chains_in(
             l.iter().copied().step_by(step).collect()
         })
         .collect();
-    let near = model.neighbour_pairs();
+    let near = if model.dynamic {
+        model.neighbour_pairs()
+    } else {
+        segment_pairs(model)
+    };
     let checks = checks(model, &near);
     // The pairs tried: each marker with its nearest neighbours in the template. Names are confused between
     // markers that are close (a heel and a toe, a wrist and a finger), and trying every pair in reach cost the
