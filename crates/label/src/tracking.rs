@@ -1084,6 +1084,10 @@ impl State<'_> {
                 }
             }
             let p_then = self.pos[s * n + i]?;
+            if !self.may_reach(&p_then, self.opts.segment_gate_mm) {
+                return None;
+            }
+            let (src, dst) = (&self.src, &self.dst);
             if let Some(t) = kabsch(src, dst) {
                 return Some((t * p_then, self.opts.segment_gate_mm));
             }
@@ -1103,8 +1107,40 @@ impl State<'_> {
                 dst.push(b);
             }
         }
-        let t = kabsch(src, dst)?;
+        if !self.may_reach(&model.reference[i], self.opts.template_gate_mm) {
+            return None;
+        }
+        let t = kabsch(&self.src, &self.dst)?;
         Some((t * model.reference[i], self.opts.template_gate_mm))
+    }
+
+    /// Whether a point of `cols` may be paired with where [`State::segment_prediction`] puts `x` from the pairs
+    /// `src` → `dst` under gate `g`, told before the fit is made: a pair is allowed only nearer than the gate's
+    /// limit (see [`State::allow`]), and the prediction (the rigid fit's image of `x`, or `x` moved by the mean
+    /// shift when the fit is degenerate) lies as far from the centroid of `dst` as `x` lies from the centroid of
+    /// `src` (the fit takes the one centroid onto the other and keeps distances), so a point whose distance from
+    /// that centroid differs from this by more than the limit is beyond it. The margin is far above the rounding
+    /// of these distances and of the fit (parts in 10¹³ of the coordinates); a NaN says maybe. A marker missing
+    /// for many frames was fitted at every one of them, with no free point anywhere near.
+    fn may_reach(&self, x: &Point3<f64>, g: f64) -> bool {
+        let k = self.src.len();
+        if k == 0 {
+            return true;
+        }
+        let centroid = |v: &[Point3<f64>]| {
+            v.iter()
+                .fold(nalgebra::Vector3::zeros(), |a, p| a + p.coords)
+                / k as f64
+        };
+        let (from, to) = (centroid(&self.src), centroid(&self.dst));
+        let r = (x.coords - from).norm();
+        let (lim, _) = gate_limits(g, self.opts.fragment_bonus.max(1e-3));
+        let reach = lim + 1e-6 * (1.0 + x.coords.norm() + from.norm() + to.norm());
+        let points = &self.obs.points;
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        self.cols
+            .iter()
+            .any(|&c| !(((points[c].coords - to).norm() - r).abs() > reach))
     }
 }
 
