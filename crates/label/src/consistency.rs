@@ -328,6 +328,9 @@ struct Pair {
     graded: bool,
     /// −weight, what a failing check is scaled by (a negation is exact: the same bits as negating per check).
     neg_weight: f64,
+    /// The most the checks after this one in its marker's list and the marker's orientation checks can add to
+    /// one frame's sharp score (∞ when that is not known): see [`sharp_pairs_above`].
+    after: f64,
 }
 
 impl Pair {
@@ -381,6 +384,30 @@ fn frame_pairs<const DYNAMIC: bool, const SHARP: bool>(
         }
     }
     (s, top)
+}
+
+/// [`frame_pairs`]' sharp sum (`SHARP`) from `s`, given up (`None`) as soon as it is sure to end below `floor`:
+/// after a check no more than its `after` can still be added (every check scores at most its weight, every
+/// orientation check its `agree`), so a sum that much short of `floor` ends below it (`floor` is taken low by far
+/// more than the rounding of these sums). The terms are `frame_pairs`' in its order: a sum not given up is its sum
+/// to the bit.
+fn sharp_pairs_above<const DYNAMIC: bool>(
+    near: &[Pair],
+    dist: &[f64],
+    mut s: f64,
+    floor: f64,
+) -> Option<f64> {
+    for pair in near {
+        let d = dist[pair.other];
+        if d < 0.0 {
+            continue;
+        }
+        s += pair.score(d, DYNAMIC, true);
+        if s + pair.after < floor {
+            return None;
+        }
+    }
+    Some(s)
 }
 
 /// The sharp checks `near` of fragment `c` at point `p` against the holders `row` of one frame, each term given to
@@ -713,6 +740,7 @@ pub(crate) fn improve_in(
                             spread: f64::NAN,
                             graded: false,
                             neg_weight: 0.0,
+                            after: f64::INFINITY,
                         }
                     })
                     .collect();
@@ -736,6 +764,7 @@ pub(crate) fn improve_in(
                         spread: f64::NAN,
                         graded: false,
                         neg_weight: 0.0,
+                        after: f64::INFINITY,
                     }
                 })
                 .collect()
@@ -808,6 +837,27 @@ pub(crate) fn improve_in(
     // reference's sign, -2w for each whose sign is flipped (a mirror image); near-flat ones say nothing.
     // (Its two values worked out once: this is asked for tens of thousands of times a trial.)
     let (agree, flip) = (opts.chirality, -2.0 * opts.chirality);
+    // The most one frame's orientation checks of marker i can add (each `agree` or `flip`, agree > 0 when there
+    // are any), and its checks and orientation checks together; each check's `after`; and a bound on the size of
+    // one frame's partial sums and of these bounds (a check scores between −3 and 1 weight, an orientation check
+    // between −2 and 1 agree). They hold for checks of positive weight and slack (a check outside its bounds then
+    // scores below zero); for a marker with another, `after` stays ∞ and the scale too: nothing is given up.
+    let mut most_chiral = vec![0.0; n];
+    let mut most_frame = vec![f64::INFINITY; n];
+    let mut bound_scale = vec![f64::INFINITY; n];
+    for i in 0..n {
+        let c = tetra[i].len() as f64 * agree;
+        most_chiral[i] = c;
+        if near[i].iter().all(|p| p.weight > 0.0 && p.slack > 0.0) && c >= 0.0 {
+            let mut rest = c;
+            for p in near[i].iter_mut().rev() {
+                p.after = rest;
+                rest += p.weight;
+            }
+            most_frame[i] = rest;
+            bound_scale[i] = 4.0 * rest;
+        }
+    }
     let chiral = |holder: &[Held], f: usize, p: &nalgebra::Point3<f64>, i: usize| -> (f64, f64) {
         let (mut s, mut top) = (0.0, 0.0);
         for t in &tetra[i] {
@@ -1043,6 +1093,101 @@ pub(crate) fn improve_in(
     let quick = |holder: &[Held], stamp: &Stamps, g: usize, i: usize| {
         quick_at(holder, stamp, g, i, 4, true)
     };
+    // `quick(..).0`, or `None` once it is sure to be below `floor`: then the score is not kept, but that it is
+    // below `floor` is (`quick_below`, with the stamp, as the score would be), and a later ask with a floor no
+    // lower is answered from it. The same sums as `quick_at`'s (the same head start from the one-frame score, the
+    // same rows, the same terms in the same order, so the same score when it is made), given up frame by frame:
+    // the frames after the one at hand can add at most `most_frame` each. The floor is taken low by a part in 10⁹
+    // of the sums' and the floor's sizes, far more than their rounding (a part in 10¹⁵ a term); a NaN sum is never
+    // given up. Most of the names a chain asks for score far below the best two, or below zero, after a few checks
+    // of their first frame.
+    let quick_below: Vec<std::cell::Cell<(u32, f64)>> =
+        vec![std::cell::Cell::new((0, 0.0)); if cached { nf * n } else { 0 }];
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    let quick_above = |holder: &[Held], stamp: &Stamps, g: usize, i: usize, floor: f64| {
+        if !cached {
+            return Some(quick(holder, stamp, g, i).0);
+        }
+        let entry = &quick_cache[(nf + g) * n + i];
+        let (st, s, _) = entry.get();
+        let now = stamp.four[g];
+        if st == now {
+            return Some(s);
+        }
+        let below = &quick_below[g * n + i];
+        let (bt, under) = below.get();
+        if bt == now && under <= floor {
+            return None;
+        }
+        let asked = floor;
+        let (mut done, mut s, top) = (0, 0.0, 0.0);
+        if !samples[g].is_empty() && quick_step(g, 4).0 == 0 {
+            let (st, s1, top1) = quick_cache[g * n + i].get();
+            if st == stamp.first[g] {
+                (done, s) = (1, s1);
+                debug_assert_eq!(top1, 0.0);
+            }
+        }
+        let (skip, step) = quick_step(g, 4);
+        let list = &samples[g];
+        let mut rows = rows[0].borrow_mut();
+        if (rows.fragment, rows.frames, rows.stamp) != (g, 4, now) {
+            fill_rows(holder, g, 4, now, &mut rows);
+        }
+        let picked = rows.picked;
+        let floor = floor - 1e-9 * (picked as f64 * bound_scale[i] + floor.abs());
+        for x in done..picked {
+            let (f, k) = list[skip + x * step];
+            let floor = floor - (picked - 1 - x) as f64 * most_frame[i];
+            let dist = &rows.dist[x * n..(x + 1) * n];
+            let above = if dynamic {
+                sharp_pairs_above::<true>(&near[i], dist, s, floor)
+            } else {
+                sharp_pairs_above::<false>(&near[i], dist, s, floor)
+            };
+            match above {
+                Some(t) if !(t + most_chiral[i] < floor) => s = t,
+                _ => {
+                    below.set((now, asked));
+                    return None;
+                }
+            }
+            s += chiral(holder, f, &obs.points[k], i).0;
+        }
+        entry.set((now, s, top));
+        Some(s)
+    };
+    // The positive quick scores of fragment g as each of `names`, in their order, into `out`, but for those sure
+    // to be below the `keep` best listed so far (or at most 0 while fewer are): of what is listed the best `keep`
+    // (by `best_first`, or the greatest) are those of all the positive scores, where `keep` will be taken. (Each
+    // score left out has `keep` listed numerically above it, or is not positive.)
+    let positive_quick = |holder: &[Held],
+                          stamp: &Stamps,
+                          g: usize,
+                          names: &mut dyn Iterator<Item = usize>,
+                          keep: usize,
+                          out: &mut Vec<(f64, usize)>| {
+        out.clear();
+        // The best `keep` (at most 2) listed, highest first.
+        let mut top = [f64::NEG_INFINITY; 2];
+        let keep = keep.clamp(1, 2);
+        for c in names {
+            let floor = if top[keep - 1] > 0.0 {
+                top[keep - 1]
+            } else {
+                0.0
+            };
+            let Some(s) = quick_above(holder, stamp, g, c, floor).filter(|&s| s > 0.0) else {
+                continue;
+            };
+            out.push((s, c));
+            if s > top[0] {
+                top = [s, top[0]];
+            } else if s > top[1] {
+                top[1] = s;
+            }
+        }
+    };
     // The one-frame quick scores of g as every name but `skip`, in name order, into `out`: `quick_at(.., 1, true)`
     // for each, in one loop over the one frame's row rather than a call and a look at the rows per name (the
     // same terms from the same zeros, so the same scores).
@@ -1249,6 +1394,8 @@ pub(crate) fn improve_in(
     order.sort_by(|&a, &b| frag_obs[b].len().cmp(&frag_obs[a].len()).then(a.cmp(&b)));
     let mut moves = 0;
     let mut quick_scores: Vec<(f64, usize)> = Vec::with_capacity(n);
+    // The best `candidates` quick scores made so far at a visit, highest first.
+    let mut tried_best: Vec<f64> = Vec::with_capacity(opts.candidates + 2);
     let span: Vec<(usize, usize)> = frag_obs
         .iter()
         .map(|l| (l.first().map_or(0, |x| x.0), l.last().map_or(0, |x| x.0)))
@@ -1295,8 +1442,20 @@ pub(crate) fn improve_in(
             quick_scores.clear();
             quick_one_frame(&holder, &stamps, g, a, &mut quick_scores);
             best_first(&mut quick_scores, 2 * opts.candidates);
+            // Only the first `candidates` of them, sorted, are tried, and none from the first at most 0 on: a score
+            // sure to be below the `candidates`-th best made so far, or below 0, is never reached, and is put last
+            // (the others keep their order, the stable sort's).
+            tried_best.clear();
+            tried_best.resize(opts.candidates.max(1), f64::NEG_INFINITY);
             for q in quick_scores.iter_mut() {
-                q.0 = quick(&holder, &stamps, g, q.1).0;
+                let last = tried_best[tried_best.len() - 1];
+                let floor = if last > 0.0 { last } else { 0.0 };
+                q.0 = quick_above(&holder, &stamps, g, q.1, floor).unwrap_or(f64::NEG_INFINITY);
+                if q.0 > last {
+                    let at = tried_best.partition_point(|&b| b >= q.0);
+                    tried_best.insert(at, q.0);
+                    tried_best.pop();
+                }
             }
             quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
             let mut best: Option<(f64, Move)> = None;
@@ -1454,11 +1613,15 @@ pub(crate) fn improve_in(
                         .iter()
                         .max_by_key(|&&h| frag_obs[h].len())
                         .unwrap_or(&holders[0]);
-                    let mut own: Vec<(f64, usize)> = (0..n)
-                        .filter(|&c| c != b && Some(c as u32) != a)
-                        .map(|c| (quick(&holder, &stamps, longest, c).0, c))
-                        .filter(|x| x.0 > 0.0)
-                        .collect();
+                    let mut own: Vec<(f64, usize)> = Vec::new();
+                    positive_quick(
+                        &holder,
+                        &stamps,
+                        longest,
+                        &mut (0..n).filter(|&c| c != b && Some(c as u32) != a),
+                        2,
+                        &mut own,
+                    );
                     best_first(&mut own, 2);
                     for &(_, c) in &own {
                         let mut change: Move = vec![(g, Some(b as u32))];
@@ -1505,11 +1668,17 @@ pub(crate) fn improve_in(
                 if let [h] = holders.as_slice() {
                     let h = *h;
                     let mut next: Vec<usize> = a.map(|x| x as usize).into_iter().collect();
-                    let mut own: Vec<(f64, usize)> = (0..n)
-                        .filter(|&c| c != b && Some(c as u32) != a && Some(c as u32) != names[h])
-                        .map(|c| (quick(&holder, &stamps, h, c).0, c))
-                        .filter(|x| x.0 > 0.0)
-                        .collect();
+                    let mut own: Vec<(f64, usize)> = Vec::new();
+                    positive_quick(
+                        &holder,
+                        &stamps,
+                        h,
+                        &mut (0..n).filter(|&c| {
+                            c != b && Some(c as u32) != a && Some(c as u32) != names[h]
+                        }),
+                        2,
+                        &mut own,
+                    );
                     best_first(&mut own, 2);
                     next.extend(own.iter().map(|x| x.1));
                     for c in next {
