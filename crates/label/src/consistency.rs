@@ -1459,6 +1459,8 @@ pub(crate) fn improve_in(
             }
             quick_scores.sort_by(|x, y| y.0.total_cmp(&x.0));
             let mut best: Option<(f64, Move)> = None;
+            // What a move must gain to be made.
+            let least = opts.min_gain * frag_obs[g].len().max(1) as f64;
             let mut consider = |holder: &mut [Held], names: &mut [Option<u32>], change: Move| {
                 set.clear();
                 set.extend(change.iter().map(|c| c.0));
@@ -1466,6 +1468,27 @@ pub(crate) fn improve_in(
                     member[c] = true;
                 }
                 let before = before_score(holder, names, &set, &member, &stamps);
+                // A move is made only when it gains more than `least` and than every move scored before it at the
+                // visit (the first of equal gains kept): one sure to gain no more than both the best so far and
+                // `least` changes neither which move is made nor whether one is, and is not scored after (its
+                // fragments renamed over their lives and all their checks made again). Each renamed fragment's
+                // part is at most `most_frame` of its new name per sample (a check, halved or not, scores at most
+                // its weight, an orientation check its agree), so the move gains at most `most` − `before` (a
+                // part in 10⁹ added against rounding; a NaN `before` or an unbounded name, ∞, skips nothing, and a
+                // bounded name's checks score finite values). Most moves scored at a visit lose by far.
+                let most: f64 = change
+                    .iter()
+                    .filter_map(|&(c, to)| {
+                        Some(samples[c].len() as f64 * most_frame[to? as usize] * sample_weight[c])
+                    })
+                    .sum();
+                let floor = best.as_ref().map_or(least, |b| b.0.max(least));
+                if most + 1e-9 * (most.abs() + before.abs()) - before <= floor {
+                    for &c in set.iter() {
+                        member[c] = false;
+                    }
+                    return;
+                }
                 // A move that only takes names away (g's own un-naming) leaves its fragments nothing to score:
                 // `local` would add no term to its 0.0, so it is not made and undone over their whole lives.
                 let after = if change.iter().all(|c| c.1.is_none()) {
@@ -1716,7 +1739,7 @@ pub(crate) fn improve_in(
                 }
             }
             if let Some((gain, change)) = best
-                && gain > opts.min_gain * frag_obs[g].len().max(1) as f64
+                && gain > least
             {
                 for &(c, _) in &change {
                     set_name(&mut holder, names, c, None);
