@@ -1259,6 +1259,9 @@ pub fn recover(
     if free.is_empty() || !missing.iter().any(|&m| m) {
         return 0;
     }
+    if !some_check_may_pass(model, points, assignment, &free) {
+        return 0;
+    }
     let Some(global) = kabsch(&src, &dst) else {
         return 0;
     };
@@ -1294,6 +1297,50 @@ pub fn recover(
         }
     }
     count
+}
+
+/// Whether [`recover`] may add a marker: one it adds has a check of [`BodyModel::check_marker`] at least and at
+/// most a third of them failing, against the markers assigned before and those added with it (on other free
+/// points). For a missing marker on a free point (`free`), the checks against partners assigned already are known;
+/// a missing partner adds a check only when it is added, on another free point, and a passing one only when one
+/// of those passes. Counting each missing partner that may pass as passing and the others as absent (a failing
+/// check only takes more passes) is the most the marker can have: unless that leaves at most a third failing for
+/// some missing marker and free point, nothing is added (the same test on the same numbers; a NaN passes it, as in
+/// `check_marker`), and the articulation and the assignment are not made. Most frames where markers are missing
+/// have no free point that fits one.
+fn some_check_may_pass(
+    model: &BodyModel,
+    points: &[Point3<f64>],
+    assignment: &[Option<usize>],
+    free: &[usize],
+) -> bool {
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    let passes = |pair: &RigidPair, q: &Point3<f64>, pi: &Point3<f64>| {
+        !(((q - pi).norm() - pair.mean_mm).abs() > pair.tol_mm)
+    };
+    (0..model.len())
+        .filter(|&i| assignment[i].is_none())
+        .any(|i| {
+            free.iter().any(|&j| {
+                let (mut checks, mut fails) = (0, 0);
+                for &e in &model.pairs_of[i] {
+                    let pair = &model.pairs[e];
+                    let other = if pair.a == i { pair.b } else { pair.a };
+                    let pass = match assignment[other] {
+                        Some(k) => Some(passes(pair, &points[k], &points[j])),
+                        None => free
+                            .iter()
+                            .any(|&o| o != j && passes(pair, &points[o], &points[j]))
+                            .then_some(true),
+                    };
+                    if let Some(pass) = pass {
+                        checks += 1;
+                        fails += usize::from(!pass);
+                    }
+                }
+                checks > 0 && fails * 3 <= checks
+            })
+        })
 }
 
 /// Grows a partial labelling by distance bounds: a missing marker takes the free point whose distances to the
