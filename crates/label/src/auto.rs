@@ -213,7 +213,8 @@ fn assign_refitting(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> 
         checked_with,
     };
     let started = Instant::now();
-    let (first, first_checked) = assign_once(trial, model, !model.dynamic, options);
+    let (first, first_checked) =
+        assign_once(trial, model, (!model.dynamic).then_some(model), options);
     // A template from motion already knows which markers move together, and with no boot there is nothing to
     // learn from.
     let Some(ro) = options.refit.as_ref().filter(|_| !model.dynamic) else {
@@ -230,7 +231,7 @@ fn assign_refitting(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> 
     // The refitted statistics come from motion (`refit` gives none otherwise). The markers the first labelling
     // never named keep their standing statistics, which can pull the median range under `dynamic`'s threshold.
     refitted.dynamic = true;
-    let (second, second_checked) = assign_once(trial, &refitted, true, options);
+    let (second, second_checked) = assign_once(trial, &refitted, Some(model), options);
     let renamed = build_output(trial, &refitted, &second);
     // Both labellings judged on the same checks: every pair that either labelling's own motion shows rigid.
     let again = crate::refit::refit(&model.template, &renamed, ro);
@@ -267,13 +268,14 @@ fn assign_refitting(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> 
 }
 
 /// One labelling of the trial with `model`, and `model` without the rigid pairs this trial showed loose, when
-/// some were ([`crate::loose_pairs`]): the pairs the passes after the vote checked. `standing`: the model's
-/// reference pose is one standing pose (a static trial's template, or one refitted from it), which the trial's
-/// poses may be far from ([`crate::pose_free`]).
+/// some were ([`crate::loose_pairs`]): the pairs the passes after the vote checked. `standing`: the standing
+/// template's model when `model`'s reference pose is one standing pose (a static trial's template, or one
+/// refitted from it), which the trial's poses may be far from ([`crate::pose_free`]), and whose static measured
+/// its segments more closely than a first labelling does ([`crate::segment_place`], [`crate::swap_chains`]).
 fn assign_once(
     trial: &Trial,
     model: &BodyModel,
-    standing: bool,
+    standing: Option<&BodyModel>,
     options: &AutoOptions,
 ) -> (Labelling, Option<BodyModel>) {
     let started = Instant::now();
@@ -432,7 +434,7 @@ fn assign_once(
         // again after the local search, which judges them by the template's pose and can withdraw them.
         let pose_free =
             |frag_names: &mut Vec<Option<u32>>, before_search: bool, by: &mut Vec<usize>| {
-                let Some(po) = options.pose_free.as_ref().filter(|_| standing) else {
+                let Some(po) = options.pose_free.as_ref().filter(|_| standing.is_some()) else {
                     return;
                 };
                 let named = crate::pose_free::name_unseen(
@@ -469,10 +471,10 @@ fn assign_once(
         }
         // A standing template's segments whose names the boot turned (a pelvis triangle a third of a turn round),
         // which no pair within the segment sees, put back where the template holds them; then names for the
-        // markers that frees. Before the local search, it changed nothing on the trials of ../shared/data.
-        if standing
-            && options.segment_place
-            && !crate::segment_place::put_back(model, &obs, &frag_obs, &mut frag_names).is_empty()
+        // markers that frees. Before the local search, it changed nothing on the trials of ../shared/data. In the
+        // second labelling too, against the standing template (the refitted one learnt the first's names).
+        if let Some(statik) = standing.filter(|_| options.segment_place)
+            && !crate::segment_place::put_back(statik, &obs, &frag_obs, &mut frag_names).is_empty()
         {
             crate::tracking::name_leftovers_in(
                 model,
@@ -485,6 +487,12 @@ fn assign_once(
         pose_free(&mut frag_names, false, &mut by_distances);
         if let Some(sc) = &options.swap_chains {
             crate::swap_chains::swap_chains_in(model, &obs, &frag_obs, &mut frag_names, sc);
+            // The second labelling's model learnt its segments from the first labelling, swaps and all: its
+            // segments are checked against the static's distances as well (the first labelling's model is the
+            // standing one, and the call above did that).
+            if let Some(statik) = standing.filter(|_| model.dynamic) {
+                crate::swap_chains::swap_chains_in(statik, &obs, &frag_obs, &mut frag_names, sc);
+            }
         }
         if let Some(so) = &options.sporadic {
             // The names the input itself gave the fragments stay (linked points have no input fragments).

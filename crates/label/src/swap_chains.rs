@@ -204,7 +204,23 @@ pub(crate) fn swap_chains_in(
     // The pairs tried: each marker with its nearest neighbours in the template. Names are confused between
     // markers that are close (a heel and a toe, a wrist and a finger), and trying every pair in reach cost the
     // pass most of its time.
-    let partners = BodyModel::closest_neighbours(&near, opts.partners);
+    let mut partners = BodyModel::closest_neighbours(&near, opts.partners);
+    if !model.dynamic {
+        // A standing template's pair is tried only where its segment tells the two apart: some third marker
+        // whose static distances to them differ by more than a check's tolerance. PiG's hand (67, 71 and 67 mm:
+        // 4 mm apart against a 6 mm tolerance) is told apart by the walk's noise alone, and a swap on it put
+        // the wrist bar's names the wrong way round over a trial.
+        for (a, list) in partners.iter_mut().enumerate() {
+            list.retain(|&b| {
+                near[a].iter().any(|&(k, dak, _)| {
+                    k != b
+                        && near[b].iter().any(|&(j, dbk, _)| {
+                            j == k && (dak - dbk).abs() > STANDING_MM + STANDING_SHARE * dak
+                        })
+                })
+            });
+        }
+    }
     let mut holder = vec![NONE; frames * n];
     let mut held_by: Vec<Vec<usize>> = vec![Vec::new(); n];
     for (g, name) in names.iter().enumerate() {
