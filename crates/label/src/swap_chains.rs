@@ -204,23 +204,15 @@ pub(crate) fn swap_chains_in(
     // The pairs tried: each marker with its nearest neighbours in the template. Names are confused between
     // markers that are close (a heel and a toe, a wrist and a finger), and trying every pair in reach cost the
     // pass most of its time.
+    // A standing template's checks are its segments' own pairs, a few per frame where the other templates' are
+    // all neighbours under 450 mm: HC002D's wrist bar swapped over the walk's fragments made 93 checks, 127 of
+    // error as named and none swapped.
+    let min_checks = if model.dynamic {
+        opts.min_checks
+    } else {
+        opts.min_checks / 4
+    };
     let mut partners = BodyModel::closest_neighbours(&near, opts.partners);
-    if !model.dynamic {
-        // A standing template's pair is tried only where its segment tells the two apart: some third marker
-        // whose static distances to them differ by more than a check's tolerance. PiG's hand (67, 71 and 67 mm:
-        // 4 mm apart against a 6 mm tolerance) is told apart by the walk's noise alone, and a swap on it put
-        // the wrist bar's names the wrong way round over a trial.
-        for (a, list) in partners.iter_mut().enumerate() {
-            list.retain(|&b| {
-                near[a].iter().any(|&(k, dak, _)| {
-                    k != b
-                        && near[b].iter().any(|&(j, dbk, _)| {
-                            j == k && (dak - dbk).abs() > STANDING_MM + STANDING_SHARE * dak
-                        })
-                })
-            });
-        }
-    }
     let mut holder = vec![NONE; frames * n];
     let mut held_by: Vec<Vec<usize>> = vec![Vec::new(); n];
     for (g, name) in names.iter().enumerate() {
@@ -229,6 +221,29 @@ pub(crate) fn swap_chains_in(
             for &(f, k) in &frag_obs[g] {
                 holder[f * n + i] = k as u32;
             }
+        }
+    }
+    if !model.dynamic {
+        // A standing template's pair is tried only where its segment tells the two apart: some third marker the
+        // labelling holds in a quarter of the frames or more whose static distances to them differ by more than a
+        // check's tolerance. PiG's hand (67, 71 and 67 mm: 4 mm apart against a 6 mm tolerance) is told apart by
+        // the walk's noise alone, and a swap on it put the wrist bar's names the wrong way round over a trial;
+        // HC002D's ASIS are told apart only by the virtual hip joint centres of the static, whose names the walk
+        // gives to a ghost or two, and a swap on those put LASI and RASI the wrong way round.
+        let mut held_frames = vec![0usize; n];
+        for (k, count) in held_frames.iter_mut().enumerate() {
+            *count = (0..frames).filter(|&f| holder[f * n + k] != NONE).count();
+        }
+        for (a, list) in partners.iter_mut().enumerate() {
+            list.retain(|&b| {
+                near[a].iter().any(|&(k, dak, _)| {
+                    k != b
+                        && 4 * held_frames[k] >= frames
+                        && near[b].iter().any(|&(j, dbk, _)| {
+                            j == k && (dak - dbk).abs() > STANDING_MM + STANDING_SHARE * dak
+                        })
+                })
+            });
         }
     }
     // Whether fragment g as marker i fails a check against the holder of any marker: whether its error with no
@@ -389,11 +404,12 @@ pub(crate) fn swap_chains_in(
                         })
                     };
                     let now = errors(false);
-                    if now.1 < opts.min_checks || now.0 / (now.1 as f64) <= opts.margin {
+
+                    if now.1 < min_checks || now.0 / (now.1 as f64) <= opts.margin {
                         continue; // the swap could not gain enough, whatever its error
                     }
                     let then = errors(true);
-                    if then.1 < opts.min_checks {
+                    if then.1 < min_checks {
                         continue;
                     }
                     let (rate_now, rate_then) = (now.0 / now.1 as f64, then.0 / then.1 as f64);
