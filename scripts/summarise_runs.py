@@ -2,7 +2,10 @@
 """Summarises files of per-run rows (`scripts/standing_runs.sh`, `scripts/one_frame_statics.py`): the mean and
 lowest accuracy and the runs under 98% in each; with two files, the runs whose accuracy differs between them.
 Usage: scripts/summarise_runs.py BEFORE.md [AFTER.md]"""
+import signal
 import sys
+
+signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # quiet when piped into head
 
 
 def runs(path):
