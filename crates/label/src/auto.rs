@@ -423,13 +423,17 @@ fn assign_once(
         // serves them all.
         let frag_obs = obs.by_fragment(frag_names.len());
         crate::tracking::refine_fragments_in(model, &obs, &frag_obs, &mut frag_names);
-        crate::tracking::name_leftovers_in(
-            model,
-            &obs,
-            &frag_obs,
-            &mut frag_names,
-            &options.leftovers,
-        );
+        // Names continuing the fragments a pass has just named (each pass below is followed by it).
+        let leftovers = |frag_names: &mut [Option<u32>]| {
+            crate::tracking::name_leftovers_in(
+                model,
+                &obs,
+                &frag_obs,
+                frag_names,
+                &options.leftovers,
+            )
+        };
+        leftovers(&mut frag_names);
         // Markers a standing template holds in another pose, then names continuing the fragments they were given;
         // again after the local search, which judges them by the template's pose and can withdraw them.
         let pose_free =
@@ -447,13 +451,7 @@ fn assign_once(
                 );
                 if !named.is_empty() {
                     by.extend(named);
-                    crate::tracking::name_leftovers_in(
-                        model,
-                        &obs,
-                        &frag_obs,
-                        frag_names,
-                        &options.leftovers,
-                    );
+                    leftovers(frag_names);
                 }
             };
         pose_free(&mut frag_names, true, &mut by_distances);
@@ -461,13 +459,7 @@ fn assign_once(
         if let Some(co) = &options.consistency
             && crate::consistency::improve_in(model, &obs, &frag_obs, &mut frag_names, co) > 0
         {
-            crate::tracking::name_leftovers_in(
-                model,
-                &obs,
-                &frag_obs,
-                &mut frag_names,
-                &options.leftovers,
-            );
+            leftovers(&mut frag_names);
         }
         // A standing template's segments whose names the boot turned (a pelvis triangle a third of a turn round),
         // which no pair within the segment sees, put back where the template holds them; then names for the
@@ -476,13 +468,7 @@ fn assign_once(
         if let Some(statik) = standing.filter(|_| options.segment_place)
             && !crate::segment_place::put_back(statik, &obs, &frag_obs, &mut frag_names).is_empty()
         {
-            crate::tracking::name_leftovers_in(
-                model,
-                &obs,
-                &frag_obs,
-                &mut frag_names,
-                &options.leftovers,
-            );
+            leftovers(&mut frag_names);
         }
         pose_free(&mut frag_names, false, &mut by_distances);
         if let Some(sc) = &options.swap_chains {
