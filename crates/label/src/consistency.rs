@@ -952,17 +952,17 @@ pub(crate) fn improve_in(
         rows.stamp = stamp;
         rows.dist.clear();
         rows.picked = picked.len();
-        for x in picked {
+        // Every entry −1 first, then the held ones written over: the same values as pushing each in turn, without
+        // a length update and a capacity check per entry.
+        rows.dist.resize(rows.picked * n, -1.0);
+        for (x, out) in picked.zip(rows.dist.chunks_exact_mut(n.max(1))) {
             let (f, k) = list[x];
             let p = obs.points[k];
-            rows.dist
-                .extend(holder[f * n..(f + 1) * n].iter().map(|&h| {
-                    if h.is_none() || h.frag() == g {
-                        -1.0
-                    } else {
-                        (p - obs.points[h.obs()]).norm()
-                    }
-                }));
+            for (d, &h) in out.iter_mut().zip(&holder[f * n..(f + 1) * n]) {
+                if !(h.is_none() || h.frag() == g) {
+                    *d = (p - obs.points[h.obs()]).norm();
+                }
+            }
         }
     };
     // The sums `(s, top)` with marker i's checks at frame f (observation k, distances `dist` to each marker's
