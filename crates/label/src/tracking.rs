@@ -907,24 +907,32 @@ impl State<'_> {
     fn list_names(&mut self, sorted: &SortedColumns) {
         let (col_name, own_first, own_next) =
             (&mut self.col_name, &mut self.own_first, &mut self.own_next);
+        // One entry of each per column, written in place rather than pushed.
         col_name.clear();
+        col_name.resize(self.cols.len(), NO_FRAGMENT);
         own_next.clear();
+        own_next.resize(self.cols.len(), NO_COLUMN);
         own_first.clear();
         own_first.resize(self.n, NO_COLUMN);
         // Each column put at the head of its name's list: a list comes out last column first, and the pairs are
         // put in column order afterwards anyway.
-        for (b, &k) in self.cols.iter().enumerate() {
+        for ((b, &k), (col, next)) in self
+            .cols
+            .iter()
+            .enumerate()
+            .zip(col_name.iter_mut().zip(own_next.iter_mut()))
+        {
             let g = self.obs.fragment[k];
             let name = if g == NO_FRAGMENT {
                 NO_FRAGMENT
             } else {
                 self.frag_label[g as usize].unwrap_or(NO_FRAGMENT)
             };
-            col_name.push(name);
-            own_next.push(match own_first.get_mut(name as usize) {
+            *col = name;
+            *next = match own_first.get_mut(name as usize) {
                 Some(head) => std::mem::replace(head, b as u32),
                 None => NO_COLUMN,
-            });
+            };
         }
         self.sorted_name.clear();
         self.sorted_name
