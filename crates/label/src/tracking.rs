@@ -1212,14 +1212,19 @@ impl SortedColumns {
         // monotonically), so that is the order of the coordinates. A sort of the whole was most of the cost.
         let bucket = |v: f64| (((v - base) * scale) as usize).min(buckets - 1);
         let mut start = vec![0u32; buckets + 1];
-        let mut by_column: Vec<(Point3<f64>, u32, u32)> = Vec::with_capacity(points.len());
+        // Room for every column, written in place and cut to those kept (a NaN coordinate is left out).
+        let mut by_column: Vec<(Point3<f64>, u32, u32)> =
+            vec![(Point3::origin(), 0, 0); points.len()];
+        let mut kept = 0;
         for (b, q) in points.enumerate() {
             if !q[axis].is_nan() {
                 let t = bucket(q[axis]);
                 start[t + 1] += 1;
-                by_column.push((q, b as u32, t as u32));
+                by_column[kept] = (q, b as u32, t as u32);
+                kept += 1;
             }
         }
+        by_column.truncate(kept);
         for t in 0..buckets {
             start[t + 1] += start[t];
         }
