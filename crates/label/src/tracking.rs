@@ -592,20 +592,28 @@ impl State<'_> {
             1.0
         };
         // Pass 1: held markers at constant velocity.
+        // Room for every marker, written in place and cut to the markers held in `prev`.
         self.rows.clear();
+        self.rows.resize(n, 0);
         self.preds.clear();
+        self.preds.resize(n, Point3::origin());
         self.gate.clear();
+        self.gate.resize(n, 0.0);
+        let mut held = 0;
         for i in 0..n {
             if let Some(p1) = self.pos[prev * n + i] {
                 let v = prev2
                     .and_then(|p| self.pos[p * n + i])
                     .map_or(nalgebra::Vector3::zeros(), |p2| p1 - p2);
-                self.rows.push(i);
-                self.preds.push(p1 + v);
-                self.gate
-                    .push(widen * (self.opts.gate_mm + self.opts.speed_gate * v.norm()));
+                self.rows[held] = i;
+                self.preds[held] = p1 + v;
+                self.gate[held] = widen * (self.opts.gate_mm + self.opts.speed_gate * v.norm());
+                held += 1;
             }
         }
+        self.rows.truncate(held);
+        self.preds.truncate(held);
+        self.gate.truncate(held);
         self.cols.clear();
         self.cols.extend(r.clone());
         // The frame's points sorted along one axis, and their fragments' names, once for both solves of this pass
