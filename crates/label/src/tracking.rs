@@ -592,20 +592,28 @@ impl State<'_> {
             1.0
         };
         // Pass 1: held markers at constant velocity.
+        // Room for every marker, written in place and cut to the markers held in `prev`.
         self.rows.clear();
+        self.rows.resize(n, 0);
         self.preds.clear();
+        self.preds.resize(n, Point3::origin());
         self.gate.clear();
+        self.gate.resize(n, 0.0);
+        let mut held = 0;
         for i in 0..n {
             if let Some(p1) = self.pos[prev * n + i] {
                 let v = prev2
                     .and_then(|p| self.pos[p * n + i])
                     .map_or(nalgebra::Vector3::zeros(), |p2| p1 - p2);
-                self.rows.push(i);
-                self.preds.push(p1 + v);
-                self.gate
-                    .push(widen * (self.opts.gate_mm + self.opts.speed_gate * v.norm()));
+                self.rows[held] = i;
+                self.preds[held] = p1 + v;
+                self.gate[held] = widen * (self.opts.gate_mm + self.opts.speed_gate * v.norm());
+                held += 1;
             }
         }
+        self.rows.truncate(held);
+        self.preds.truncate(held);
+        self.gate.truncate(held);
         self.cols.clear();
         self.cols.extend(r.clone());
         // The frame's points sorted along one axis, and their fragments' names, once for both solves of this pass
@@ -907,24 +915,32 @@ impl State<'_> {
     fn list_names(&mut self, sorted: &SortedColumns) {
         let (col_name, own_first, own_next) =
             (&mut self.col_name, &mut self.own_first, &mut self.own_next);
+        // One entry of each per column, written in place rather than pushed.
         col_name.clear();
+        col_name.resize(self.cols.len(), NO_FRAGMENT);
         own_next.clear();
+        own_next.resize(self.cols.len(), NO_COLUMN);
         own_first.clear();
         own_first.resize(self.n, NO_COLUMN);
         // Each column put at the head of its name's list: a list comes out last column first, and the pairs are
         // put in column order afterwards anyway.
-        for (b, &k) in self.cols.iter().enumerate() {
+        for ((b, &k), (col, next)) in self
+            .cols
+            .iter()
+            .enumerate()
+            .zip(col_name.iter_mut().zip(own_next.iter_mut()))
+        {
             let g = self.obs.fragment[k];
             let name = if g == NO_FRAGMENT {
                 NO_FRAGMENT
             } else {
                 self.frag_label[g as usize].unwrap_or(NO_FRAGMENT)
             };
-            col_name.push(name);
-            own_next.push(match own_first.get_mut(name as usize) {
+            *col = name;
+            *next = match own_first.get_mut(name as usize) {
                 Some(head) => std::mem::replace(head, b as u32),
                 None => NO_COLUMN,
-            });
+            };
         }
         self.sorted_name.clear();
         self.sorted_name
@@ -1204,14 +1220,19 @@ impl SortedColumns {
         // monotonically), so that is the order of the coordinates. A sort of the whole was most of the cost.
         let bucket = |v: f64| (((v - base) * scale) as usize).min(buckets - 1);
         let mut start = vec![0u32; buckets + 1];
-        let mut by_column: Vec<(Point3<f64>, u32, u32)> = Vec::with_capacity(points.len());
+        // Room for every column, written in place and cut to those kept (a NaN coordinate is left out).
+        let mut by_column: Vec<(Point3<f64>, u32, u32)> =
+            vec![(Point3::origin(), 0, 0); points.len()];
+        let mut kept = 0;
         for (b, q) in points.enumerate() {
             if !q[axis].is_nan() {
                 let t = bucket(q[axis]);
                 start[t + 1] += 1;
-                by_column.push((q, b as u32, t as u32));
+                by_column[kept] = (q, b as u32, t as u32);
+                kept += 1;
             }
         }
+        by_column.truncate(kept);
         for t in 0..buckets {
             start[t + 1] += start[t];
         }
