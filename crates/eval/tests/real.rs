@@ -210,6 +210,16 @@ fn a_wrist_bar_whose_names_fit_swapped_is_not_swapped_over_the_turn() {
     assert_accuracy(&e, 0.999, "turn");
 }
 
+/// Over the walk turned in SO(3) under soma (seed 1) the same wrist bar ended swapped over all its fragments: the
+/// refitted template had learnt the swap from the first labelling, and the chain's checks against the static's
+/// segment, 93 of them (127 of error as named, none swapped), were under the 100 a template from motion's
+/// chains need (measured 0.9698). A standing segment's chains need a quarter of those: measured 1.0.
+#[test]
+fn a_wrist_bar_swapped_over_the_walk_is_put_back_on_few_checks() {
+    let e = static_walk(Protocol::Soma, Rotate::So3, 1);
+    assert_accuracy(&e, 0.999, "walk");
+}
+
 /// The standing template ties the hanging left wrist to the left hip bone (its group is topped up with its nearest
 /// neighbours). Walking, the wrist swings, and the labeller stops checking that pair; the quality report says so and
 /// no longer lists it as out of tolerance in all 255 frames, as it did.
