@@ -201,9 +201,6 @@ pub(crate) fn swap_chains_in(
         segment_pairs(model)
     };
     let checks = checks(model, &near);
-    // The pairs tried: each marker with its nearest neighbours in the template. Names are confused between
-    // markers that are close (a heel and a toe, a wrist and a finger), and trying every pair in reach cost the
-    // pass most of its time.
     // A standing template's checks are its segments' own pairs, a few per frame where the other templates' are
     // all neighbours under 450 mm: HC002D's wrist bar swapped over the walk's fragments made 93 checks, 127 of
     // error as named and none swapped.
@@ -212,6 +209,9 @@ pub(crate) fn swap_chains_in(
     } else {
         opts.min_checks / 4
     };
+    // The pairs tried: each marker with its nearest neighbours in the template. Names are confused between
+    // markers that are close (a heel and a toe, a wrist and a finger), and trying every pair in reach cost the
+    // pass most of its time.
     let mut partners = BodyModel::closest_neighbours(&near, opts.partners);
     let mut holder = vec![NONE; frames * n];
     let mut held_by: Vec<Vec<usize>> = vec![Vec::new(); n];
