@@ -480,10 +480,10 @@ impl Keep<'_> {
 /// A standing template's pair checks are graded over this many times their tolerance: a distance at the
 /// tolerance's edge still scores 3/4 of the weight. Mean accuracy of `eval` (clean and soma, seeds 1-10) with every
 /// distance inside the tolerance scoring in full, graded over the tolerance, over 1.41 times and over twice it:
-/// - static-calibrated (HC002D's walk and turn, subject01's T-pose walk; each rotation; 180 runs): 99.32, 99.47,
-///   99.46, 99.47;
+/// - static-calibrated (HC002D's walk and turn, subject01's T-pose walk; each rotation; 180 runs;
+///   `scripts/standing_runs.sh`): 99.32, 99.47, 99.46, 99.47;
 /// - standing templates made from the fullest frame of eight other trials (30 copies with 0.5 mm noise; + yaw;
-///   160 runs): 98.04, 98.04, 98.18, 98.23. Graded over the tolerance, ballet_reduced lost its chest marker
+///   160 runs; `scripts/one_frame_statics.py`): 98.04, 98.04, 98.18, 98.23. Graded over the tolerance, ballet_reduced lost its chest marker
 ///   (clean seed 1: 97.56 -> 90.24).
 const STANDING_GRADE_WIDTH: f64 = 2.0;
 
