@@ -109,6 +109,31 @@ pub fn put_back(
             let Some(sigma) = best_renaming(model, segment, &placed, frag_obs) else {
                 continue;
             };
+            // A fragment left out of the stretch (too short to place, or with no frame to place it in) that holds
+            // a name some fragment of the stretch is renamed to, with lives that overlap, gives the name up: names
+            // never overlap. (Renaming such fragments with the stretch instead cost the turn under soma seed 8
+            // 100 -> 95.61 %: short fragments with the segment's names are mostly ghosts.)
+            let span = |g: usize| (frag_obs[g][0].0, frag_obs[g][frag_obs[g].len() - 1].0);
+            for (c, list) in frag_obs.iter().enumerate() {
+                let Some(held) = names[c].map(|x| x as usize) else {
+                    continue;
+                };
+                if list.is_empty() || placed.iter().any(|p| p.0 == c) {
+                    continue;
+                }
+                let (from, to) = span(c);
+                let clashes = placed.iter().any(|&(g, i, _)| {
+                    let x = segment.iter().position(|&s| s == i);
+                    x.is_some_and(|x| sigma[x] == held && sigma[x] != i) && {
+                        let (a, b) = span(g);
+                        a <= to && from <= b
+                    }
+                });
+                if clashes {
+                    names[c] = None;
+                    renamed.push(c);
+                }
+            }
             for &(g, i, _) in &placed {
                 let to = sigma[segment.iter().position(|&s| s == i).unwrap_or(0)];
                 if to != i {
