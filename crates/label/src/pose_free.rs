@@ -171,13 +171,10 @@ pub fn name_unseen(
     if n == 0 || frames == 0 {
         return Vec::new();
     }
-    let mut holder = vec![usize::MAX; frames * n];
+    let mut holder = obs.holders(n, frag_obs, names);
     let mut held = vec![0usize; n];
-    for (g, list) in frag_obs.iter().enumerate() {
-        if let Some(i) = names[g].map(|i| i as usize).filter(|&i| i < n) {
-            for &(f, k) in list {
-                holder[f * n + i] = k;
-            }
+    for (list, name) in frag_obs.iter().zip(names.iter()) {
+        if let Some(i) = name.map(|i| i as usize).filter(|&i| i < n) {
             held[i] += list.len();
         }
     }

@@ -53,14 +53,7 @@ pub fn put_back(
     if n == 0 || frames == 0 || model.dynamic {
         return Vec::new();
     }
-    let mut holder = vec![usize::MAX; frames * n];
-    for (g, list) in frag_obs.iter().enumerate() {
-        if let Some(i) = names[g] {
-            for &(f, k) in list {
-                holder[f * n + i as usize] = k;
-            }
-        }
-    }
+    let holder = obs.holders(n, frag_obs, names);
     let named_at = |f: usize, j: usize| Some(holder[f * n + j]).filter(|&k| k != usize::MAX);
     let mut body: Vec<Option<Option<Isometry3<f64>>>> = vec![None; frames];
     let mut scratch = (Vec::new(), Vec::new());

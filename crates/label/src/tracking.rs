@@ -62,6 +62,26 @@ impl Observations {
         self.start[f]..self.start[f + 1]
     }
 
+    /// The observation holding each of `n` markers in each frame (`[f * n + i]`, `usize::MAX` for none) under the
+    /// fragment names `names`, `frag_obs` each fragment's observations (a name outside the `n` markers holds
+    /// nothing).
+    pub(crate) fn holders(
+        &self,
+        n: usize,
+        frag_obs: &[Vec<(usize, usize)>],
+        names: &[Option<u32>],
+    ) -> Vec<usize> {
+        let mut holder = vec![usize::MAX; self.frames * n];
+        for (list, name) in frag_obs.iter().zip(names) {
+            if let Some(i) = name.map(|i| i as usize).filter(|&i| i < n) {
+                for &(f, k) in list {
+                    holder[f * n + i] = k;
+                }
+            }
+        }
+        holder
+    }
+
     /// A labelled trial as observations with one fragment per column (the column's index), for tests.
     #[cfg(test)]
     pub(crate) fn one_fragment_per_column(trial: &trial::Trial) -> Observations {
@@ -1932,14 +1952,7 @@ pub(crate) fn name_leftovers_in(
         return 0;
     }
     // The observation holding each marker in each frame.
-    let mut holder = vec![usize::MAX; frames * n];
-    for (g, list) in frag_obs.iter().enumerate() {
-        if let Some(i) = names[g] {
-            for &(f, k) in list {
-                holder[f * n + i as usize] = k;
-            }
-        }
-    }
+    let mut holder = obs.holders(n, frag_obs, names);
     // Each marker's nearest template neighbours, for a group of which too few are held (a whole foot lost).
     let near: Vec<Vec<usize>> = (0..n)
         .map(|i| {
