@@ -535,3 +535,21 @@ fn tennis_serve_heel_and_toe_swapped_across_fragments_are_put_back() {
     );
     assert_accuracy(&e, 0.985, "");
 }
+
+/// In the tennis serve under soma + yaw (seed 7) both right wrist bar markers (RWRA, RWRB, 100 mm apart) were lost
+/// together at frame 58 and came back with each other's names, kept over frames 59–333 (0.9724). Swapped, every
+/// distance is inside the widened bounds the chain's checks use; the distances to the forearm and hand markers
+/// are 3–4 of their deviations from the swapped names' means, which puts the chain back: measured 0.9993.
+#[test]
+fn tennis_serve_wrist_bar_swapped_inside_every_bound_is_put_back() {
+    let e = self_calibrated_whole_with(
+        "kineticstoolkit--data__kinematics_tennis_serve.c3d",
+        CorruptOptions {
+            protocol: Protocol::Soma,
+            rotate: Rotate::Yaw,
+            seed: 7,
+            ..Default::default()
+        },
+    );
+    assert_accuracy(&e, 0.995, "");
+}

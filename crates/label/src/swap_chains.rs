@@ -10,6 +10,11 @@
 //! a frame. A swap is kept when the chain's fragments then fit the template's pair distances to the other markers
 //! clearly better: most of its checks that failed pass.
 //!
+//! The bounds are the calibration's range, widened: two markers a few centimetres apart can pass every check
+//! under either name. For a template from motion, a chain is also swapped when its distances to the neighbours
+//! that tell the pair apart (means several deviations apart) sit at the swapped names' means, not at their own
+//! ([`Telling`]): the serve's wrist bar, swapped after both its markers were lost together, passed every bound.
+//!
 //! With a standing template the checks are each segment's own pairs held close to the static's distances
 //! ([`segment_pairs`]), and the pairs tried are a segment's markers: a static measures a rigid cluster to a
 //! millimetre, and the boot's tolerance, made for the skin and pose of a whole body, lets a near-equilateral
@@ -125,6 +130,70 @@ fn checks(model: &BodyModel, near: &[Vec<(usize, f64, f64)>]) -> Vec<Vec<Check>>
 const STANDING_MM: f64 = 4.0;
 const STANDING_SHARE: f64 = 0.03;
 
+/// One neighbour that tells a pair (a, b) apart, for a template from motion: the neighbour, and the mean and
+/// standard deviation (millimetres; the deviation at least [`TELL_SD_FLOOR_MM`]) of its distance to a and to b.
+///
+/// The bounds the checks use are the calibration's range widened by 5 mm and a tenth, which two markers a few
+/// centimetres apart both fit under either name: the serve's wrist bar (RWRA, RWRB) is 160 and 131 mm from the
+/// forearm marker with deviations of 8 and 9 mm, 103 and 115 mm from the hand's (6 and 3 mm), and swapped it
+/// passes every check. Its distances' spread tells: swapped, each is 3 to 4 deviations from its mean.
+#[derive(Debug, Clone, Copy)]
+struct Telling {
+    other: usize,
+    a: (f64, f64),
+    b: (f64, f64),
+}
+
+/// The deviation a telling distance is measured in is at least this (millimetres): a pair on one bone can
+/// calibrate to a deviation under a millimetre, which skin and noise in another stretch of the trial exceed.
+const TELL_SD_FLOOR_MM: f64 = 3.0;
+/// A neighbour tells a pair apart when its mean distances to the two differ by this many of the larger deviation.
+const TELL_APART: f64 = 2.0;
+/// The telling neighbours a pair is checked against, at most: those that tell it apart best (the pass runs over
+/// every chain of every pair: with three, the 42-marker trial of `label_once` takes 2.5 % more instructions to
+/// label, with all 14 % more).
+const TELLS: usize = 3;
+/// A fragment's frames the telling distances are measured in, at most (every third of its sampled frames).
+const TELL_SAMPLE_STEP: usize = 3;
+/// The squared deviation a check can add at most (4 deviations): a ghost or a wrong name nearby says nothing.
+const TELL_CAP: f64 = 16.0;
+/// The smallest drop in the squared deviation per check that swaps a chain. Names right, a check's distance sits
+/// on its own mean and the swapped mean's squared deviation is the means' gap (at least [`TELL_APART`]² = 4);
+/// swapped, the other way round.
+const TELL_GAIN: f64 = 2.0;
+
+/// The neighbours of marker `a` (in `near`) that tell `a` from `b` by their distances (see [`Telling`]).
+fn telling_neighbours(
+    model: &BodyModel,
+    near: &[Vec<(usize, f64, f64)>],
+    a: usize,
+    b: usize,
+) -> Vec<Telling> {
+    let n = model.len();
+    let spread = |i: usize, k: usize| {
+        let (mean, sd) = model.spread[i * n + k];
+        (mean.is_finite() && sd.is_finite()).then_some((mean, sd.max(TELL_SD_FLOOR_MM)))
+    };
+    let mut tells: Vec<(f64, Telling)> = near[a]
+        .iter()
+        .filter(|&&(k, _, _)| k != b)
+        .filter_map(|&(k, _, _)| {
+            let (da, db) = (spread(a, k)?, spread(b, k)?);
+            let apart = (da.0 - db.0).abs() / da.1.max(db.1);
+            (apart > TELL_APART).then_some((
+                apart,
+                Telling {
+                    other: k,
+                    a: da,
+                    b: db,
+                },
+            ))
+        })
+        .collect();
+    tells.sort_by(|x, y| y.0.total_cmp(&x.0));
+    tells.into_iter().take(TELLS).map(|x| x.1).collect()
+}
+
 /// For each marker of a standing template's segment of three or more, the segment's other markers, as
 /// [`BodyModel::neighbour_pairs`] gives neighbours: (marker, the static's distance, 0). A standing template's
 /// groups are topped up with the markers nearest in the static's pose, which move apart in the trial (the hanging
@@ -213,6 +282,52 @@ pub(crate) fn swap_chains_in(
     // markers that are close (a heel and a toe, a wrist and a finger), and trying every pair in reach cost the
     // pass most of its time.
     let mut partners = BodyModel::closest_neighbours(&near, opts.partners);
+    // For a template from motion, each pair tried with the neighbours whose distances tell its two markers apart
+    // (see [`Telling`]).
+    let telling: Vec<Vec<(usize, Vec<Telling>)>> = (0..n)
+        .map(|a| {
+            if !model.dynamic {
+                return Vec::new();
+            }
+            partners[a]
+                .iter()
+                .map(|&b| (b, telling_neighbours(model, &near, a, b)))
+                .filter(|(_, t)| !t.is_empty())
+                .collect()
+        })
+        .collect();
+    // Whether a chain's fragments (`roles`: fragment, name, name swapped) sit at the distances from the
+    // `telling` neighbours of the pair (a, b) that their swapped names have, and not those their names have:
+    // the capped squared deviations (in standard deviations) from the swapped names' means at most half those
+    // from their own names', by [`TELL_GAIN`] a check at least, over `min_checks` checks or more.
+    let fits_swapped = |holder: &[u32],
+                        roles: &[(usize, usize, usize)],
+                        a: usize,
+                        tells: &[Telling],
+                        min_checks: usize|
+     -> bool {
+        let (mut own_sum, mut swapped_sum, mut made) = (0.0, 0.0, 0usize);
+        for &(g, i, _) in roles {
+            for &(f, k) in samples[g].iter().step_by(TELL_SAMPLE_STEP) {
+                let p = obs.points[k];
+                for t in tells {
+                    let h = holder[f * n + t.other];
+                    if h == NONE {
+                        continue;
+                    }
+                    let d = (p - obs.points[h as usize]).norm();
+                    let (mine, other) = if i == a { (t.a, t.b) } else { (t.b, t.a) };
+                    let dev = |(mean, sd): (f64, f64)| (((d - mean) / sd).powi(2)).min(TELL_CAP);
+                    own_sum += dev(mine);
+                    swapped_sum += dev(other);
+                    made += 1;
+                }
+            }
+        }
+        made >= min_checks
+            && swapped_sum <= 0.5 * own_sum
+            && (own_sum - swapped_sum) / made as f64 > TELL_GAIN
+    };
     let mut holder = vec![NONE; frames * n];
     let mut held_by: Vec<Vec<usize>> = vec![Vec::new(); n];
     for (g, name) in names.iter().enumerate() {
@@ -308,8 +423,8 @@ pub(crate) fn swap_chains_in(
     let mut swapped = 0;
     let mut in_chain = vec![false; nf];
     // Whether each fragment fails a check under its own name, as the round starts. A chain whose fragments all
-    // fail none cannot gain (its error without the pair's own distance is none too), and most chains of a
-    // labelling that is nearly right are such: they are passed over without being scored both ways. A swap in
+    // fail none cannot gain on the bounds (its error without the pair's own distance is none too), and most
+    // chains of a labelling that is nearly right are such: they are not scored both ways on them. A swap in
     // the round can give a fragment an error after this was taken; the next round, which a swap brings, sees it.
     let mut own: Vec<bool> = (0..nf)
         .map(|g| names[g].is_some_and(|i| fails(&holder, g, i as usize)))
@@ -365,9 +480,6 @@ pub(crate) fn swap_chains_in(
                     if !has(a) || !has(b) {
                         continue;
                     }
-                    if chain.iter().all(|&g| !own[g]) {
-                        continue;
-                    }
                     // Each fragment of the chain with its name now and its name swapped.
                     let roles: Vec<(usize, usize, usize)> = chain
                         .iter()
@@ -379,41 +491,51 @@ pub(crate) fn swap_chains_in(
                             }
                         })
                         .collect();
-                    // Errors per check made, under the names as they are and swapped. Both must rest on enough
-                    // checks: where few markers are in view (a subject at the edge of the volume) the names around
-                    // are the least sure, and a name whose neighbours are all out of view fails no check at all.
-                    let mut errors = |swapped: bool| {
-                        roles.iter().fold((0.0, 0usize), |(e, m), &(g, i, j)| {
-                            let (i, j) = if swapped { (j, i) } else { (i, j) };
-                            let list = &mut kept[g];
-                            let at = match list.iter().position(|x| x.0 == i) {
-                                Some(at) => {
-                                    if list[at].1.stamp != stamp[g] {
-                                        list[at].1 = checked(&holder, g, i, stamp[g]);
-                                    }
-                                    at
-                                }
-                                None => {
-                                    list.push((i, checked(&holder, g, i, stamp[g])));
-                                    list.len() - 1
-                                }
+                    let by_bounds = chain.iter().any(|&g| own[g])
+                        && 'bounds: {
+                            // Errors per check made, under the names as they are and swapped. Both must rest on enough
+                            // checks: where few markers are in view (a subject at the edge of the volume) the names around
+                            // are the least sure, and a name whose neighbours are all out of view fails no check at all.
+                            let mut errors = |swapped: bool| {
+                                roles.iter().fold((0.0, 0usize), |(e, m), &(g, i, j)| {
+                                    let (i, j) = if swapped { (j, i) } else { (i, j) };
+                                    let list = &mut kept[g];
+                                    let at = match list.iter().position(|x| x.0 == i) {
+                                        Some(at) => {
+                                            if list[at].1.stamp != stamp[g] {
+                                                list[at].1 = checked(&holder, g, i, stamp[g]);
+                                            }
+                                            at
+                                        }
+                                        None => {
+                                            list.push((i, checked(&holder, g, i, stamp[g])));
+                                            list.len() - 1
+                                        }
+                                    };
+                                    let kept = &list[at].1;
+                                    let (s, k) = kept.score(j);
+                                    (e + s, m + k)
+                                })
                             };
-                            let kept = &list[at].1;
-                            let (s, k) = kept.score(j);
-                            (e + s, m + k)
-                        })
-                    };
-                    let now = errors(false);
+                            let now = errors(false);
 
-                    if now.1 < min_checks || now.0 / (now.1 as f64) <= opts.margin {
-                        continue; // the swap could not gain enough, whatever its error
-                    }
-                    let then = errors(true);
-                    if then.1 < min_checks {
-                        continue;
-                    }
-                    let (rate_now, rate_then) = (now.0 / now.1 as f64, then.0 / then.1 as f64);
-                    if rate_then > 0.5 * rate_now || rate_now - rate_then <= opts.margin {
+                            if now.1 < min_checks || now.0 / (now.1 as f64) <= opts.margin {
+                                break 'bounds false; // the swap could not gain enough, whatever its error
+                            }
+                            let then = errors(true);
+                            if then.1 < min_checks {
+                                break 'bounds false;
+                            }
+                            let (rate_now, rate_then) =
+                                (now.0 / now.1 as f64, then.0 / then.1 as f64);
+                            rate_then <= 0.5 * rate_now && rate_now - rate_then > opts.margin
+                        };
+                    if !by_bounds
+                        && !telling[a]
+                            .iter()
+                            .find(|t| t.0 == b)
+                            .is_some_and(|t| fits_swapped(&holder, &roles, a, &t.1, min_checks / 4))
+                    {
                         continue;
                     }
                     for (x, st) in stamp.iter_mut().enumerate() {
@@ -460,8 +582,16 @@ mod tests {
     use crate::calibration::{CalibrateOptions, calibrate};
     use crate::synthetic::{TurningOptions, labelled_turning_figure};
 
-    #[test]
-    fn two_names_swapped_across_unaligned_fragments_are_swapped_back() {
+    /// The paper's figure, swinging its limbs, labelled right and labelled with its left shank and ankle markers
+    /// swapped over fragments that break at different frames; the model (called one from motion) and the options
+    /// the pass needs for its 14 markers.
+    fn shank_and_ankle_swapped() -> (
+        BodyModel,
+        Observations,
+        Vec<Option<u32>>,
+        Vec<Option<u32>>,
+        SwapChainOptions,
+    ) {
         let trial = labelled_turning_figure(&TurningOptions {
             occlusion: 0.0,
             swing_deg: 45.0,
@@ -512,9 +642,35 @@ mod tests {
             min_checks: 40,
             ..SwapChainOptions::default()
         };
+        (model, obs, right, names, opts)
+    }
+
+    #[test]
+    fn two_names_swapped_across_unaligned_fragments_are_swapped_back() {
+        let (model, obs, right, mut names, opts) = shank_and_ankle_swapped();
         assert_eq!(swap_chains(&model, &obs, &mut names, &opts), 1);
         assert_eq!(names, right);
         // A right labelling is left as it is.
+        assert_eq!(swap_chains(&model, &obs, &mut names, &opts), 0);
+        assert_eq!(names, right);
+    }
+
+    #[test]
+    fn a_swap_every_bound_lets_through_is_told_by_the_distances_spread() {
+        let (mut model, obs, right, mut names, opts) = shank_and_ankle_swapped();
+        // Bounds a metre wider either way: every check passes under either name, as the serve's wrist bar passes
+        // its widened bounds swapped.
+        for b in &mut model.bounds {
+            *b = (b.0 - 1000.0, b.1 + 1000.0);
+        }
+        // Without the distances' spread (a template that has only bounds), nothing tells: the swap stays.
+        let mut bounds_only = model.clone();
+        bounds_only.spread.fill((f64::NAN, f64::NAN));
+        let mut by_bounds = names.clone();
+        assert_eq!(swap_chains(&bounds_only, &obs, &mut by_bounds, &opts), 0);
+        assert_eq!(by_bounds, names);
+        assert_eq!(swap_chains(&model, &obs, &mut names, &opts), 1);
+        assert_eq!(names, right);
         assert_eq!(swap_chains(&model, &obs, &mut names, &opts), 0);
         assert_eq!(names, right);
     }
