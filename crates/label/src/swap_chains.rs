@@ -282,20 +282,6 @@ pub(crate) fn swap_chains_in(
     // markers that are close (a heel and a toe, a wrist and a finger), and trying every pair in reach cost the
     // pass most of its time.
     let mut partners = BodyModel::closest_neighbours(&near, opts.partners);
-    // For a template from motion, each pair tried with the neighbours whose distances tell its two markers apart
-    // (see [`Telling`]).
-    let telling: Vec<Vec<(usize, Vec<Telling>)>> = (0..n)
-        .map(|a| {
-            if !model.dynamic {
-                return Vec::new();
-            }
-            partners[a]
-                .iter()
-                .map(|&b| (b, telling_neighbours(model, &near, a, b)))
-                .filter(|(_, t)| !t.is_empty())
-                .collect()
-        })
-        .collect();
     // Whether a chain's fragments (`roles`: fragment, name, name swapped) sit at the distances from the
     // `telling` neighbours of the pair (a, b) that their swapped names have, and not those their names have:
     // the capped squared deviations (in standard deviations) from the swapped names' means at most half those
@@ -451,6 +437,9 @@ pub(crate) fn swap_chains_in(
                 if b <= a && partners[b].contains(&a) {
                     continue; // each pair once
                 }
+                // For a template from motion, the neighbours that tell a from b by their distances' spread, if
+                // any; found when a chain holds both names (most pairs have none).
+                let mut tells: Option<Vec<Telling>> = None;
                 // Every chain of fragments holding a or b, grown from each fragment not yet in a chain.
                 let mut pool: Vec<usize> = held_by[a].iter().chain(&held_by[b]).copied().collect();
                 pool.sort_by_key(|&g| span[g].0);
@@ -480,6 +469,17 @@ pub(crate) fn swap_chains_in(
                     if !has(a) || !has(b) {
                         continue;
                     }
+                    let failing = chain.iter().any(|&g| own[g]);
+                    let tells = tells.get_or_insert_with(|| {
+                        if model.dynamic {
+                            telling_neighbours(model, &near, a, b)
+                        } else {
+                            Vec::new()
+                        }
+                    });
+                    if !failing && tells.is_empty() {
+                        continue;
+                    }
                     // Each fragment of the chain with its name now and its name swapped.
                     let roles: Vec<(usize, usize, usize)> = chain
                         .iter()
@@ -491,7 +491,7 @@ pub(crate) fn swap_chains_in(
                             }
                         })
                         .collect();
-                    let by_bounds = chain.iter().any(|&g| own[g])
+                    let by_bounds = failing
                         && 'bounds: {
                             // Errors per check made, under the names as they are and swapped. Both must rest on enough
                             // checks: where few markers are in view (a subject at the edge of the volume) the names around
@@ -531,10 +531,8 @@ pub(crate) fn swap_chains_in(
                             rate_then <= 0.5 * rate_now && rate_now - rate_then > opts.margin
                         };
                     if !by_bounds
-                        && !telling[a]
-                            .iter()
-                            .find(|t| t.0 == b)
-                            .is_some_and(|t| fits_swapped(&holder, &roles, a, &t.1, min_checks / 4))
+                        && (tells.is_empty()
+                            || !fits_swapped(&holder, &roles, a, tells, min_checks / 4))
                     {
                         continue;
                     }
