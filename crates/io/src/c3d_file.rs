@@ -201,16 +201,18 @@ fn copies(points: &c3d::Points, mm_per_unit: f64) -> Vec<String> {
 
 /// Vicon Plug-in Gait writes each model segment as four virtual points, origin, anterior, lateral and
 /// proximal (`PELO PELA PELL PELP`, `LFEO LFEA LFEL LFEP`, …), and lists them in no POINT parameter. Four
-/// consecutive labels with one prefix and the suffixes O, A, L, P are such a segment, not markers.
+/// consecutive labels with one prefix, the origin first and then the suffixes A, L and P in any order, are such
+/// a segment, not markers: Vicon's own sample `gait-pig.c3d` (sample 03) writes them O, P, A, L.
 fn plug_in_gait_bones(labels: &[String]) -> Vec<String> {
     let mut out = Vec::new();
     for w in labels.windows(4) {
         let prefix = w[0].trim().strip_suffix('O').unwrap_or("");
-        let is_bone = !prefix.is_empty()
-            && ["O", "A", "L", "P"]
-                .iter()
-                .zip(w)
-                .all(|(suffix, l)| l.trim() == format!("{prefix}{suffix}"));
+        let mut suffixes: Vec<&str> = w[1..]
+            .iter()
+            .filter_map(|l| l.trim().strip_prefix(prefix))
+            .collect();
+        suffixes.sort_unstable();
+        let is_bone = !prefix.is_empty() && suffixes == ["A", "L", "P"];
         if is_bone {
             out.extend(w.iter().map(|l| l.trim().to_string()));
         }
@@ -584,6 +586,21 @@ mod tests {
         assert_eq!(
             plug_in_gait_bones(&labels),
             ["PELO", "PELA", "PELL", "PELP"]
+        );
+    }
+
+    #[test]
+    fn plug_in_gait_segments_are_found_in_vicons_own_order_and_with_a_subject_prefix() {
+        // Vicon's sample gait-pig.c3d: origin, proximal, anterior, lateral, after a subject's prefix.
+        let labels: Vec<String> = [
+            "A22:SACR", "A22:PELO", "A22:PELP", "A22:PELA", "A22:PELL", "A22:LFEO", "A22:LFEP",
+            "A22:LFEA", "A22:LKNE",
+        ]
+        .map(String::from)
+        .to_vec();
+        assert_eq!(
+            plug_in_gait_bones(&labels),
+            ["A22:PELO", "A22:PELP", "A22:PELA", "A22:PELL"]
         );
     }
 }
