@@ -80,8 +80,8 @@ fn model_output_names(c: &C3d) -> HashSet<String> {
         .filter(|s| !s.is_empty())
         .collect();
     names.extend(plug_in_gait_bones(&c.points().labels));
-    names.extend(segment_axes(c.points()));
     let factor = trc::mm_per_unit(&c.points().units).unwrap_or(1.0);
+    names.extend(segment_axes(c.points(), factor));
     names.extend(copies(c.points(), factor));
     names.extend(
         c.points()
@@ -102,13 +102,22 @@ fn is_named_model_point(label: &str) -> bool {
     joint_centre || label.starts_with("CentreOfMass") || label.starts_with("CenterOfMass")
 }
 
+/// The rounding (millimetres) [`segment_axes`] allows a model's computed axes.
+const ROUNDING_MM: f64 = 0.5;
+
 /// A model writes a segment's coordinate system as four points: an origin and three axis points at one fixed
 /// distance from it, mutually perpendicular (Plug-in Gait's `LFEO LFEA LFEL LFEP`, foot models' `LFOF0..LFOF3`).
 /// No four markers stand exactly so, so four consecutive trajectories that do in every frame where all four are
 /// present are a segment's axes, whatever their names.
-fn segment_axes(points: &c3d::Points) -> Vec<String> {
-    // Measured markers miss these by millimetres and degrees; computed axes hit them to float precision.
+fn segment_axes(points: &c3d::Points, mm_per_unit: f64) -> Vec<String> {
+    // Measured markers miss these by millimetres and degrees; computed axes hit them to float precision, or to
+    // the step their values were once rounded to: sample 11's 2198928.c3d stores them as integers in steps of
+    // 0.104 mm, and its trunk axes of 150 mm differ in length by up to 0.24 mm, with dot products up to 26 mm²
+    // (0.1 % of 150², where float files stay under 0.01 %). The same values stay so rounded when the file is
+    // saved as floats, so the allowance is in millimetres, whatever the storage: lengths equal within 0.5 mm
+    // (plus 0.1 %), and the axes perpendicular within what 0.5 mm of each end allows.
     const REL_TOL: f64 = 1e-3;
+    let rounding = ROUNDING_MM / mm_per_unit.max(f64::MIN_POSITIVE);
     let as_f64 = |p: &Point| {
         p.xyz()
             .map(|[x, y, z]| Vector3::new(f64::from(x), f64::from(y), f64::from(z)))
@@ -129,10 +138,12 @@ fn segment_axes(points: &c3d::Points) -> Vec<String> {
                 return false;
             }
             seen += 1;
-            let equal = d.iter().all(|x| (x - d[0]).abs() <= REL_TOL * d[0]);
-            let perpendicular = [(0, 1), (0, 2), (1, 2)]
+            let equal = d
                 .iter()
-                .all(|&(a, b)| v[a].dot(&v[b]).abs() <= REL_TOL * d[a] * d[b]);
+                .all(|x| (x - d[0]).abs() <= REL_TOL * d[0] + rounding);
+            let perpendicular = [(0, 1), (0, 2), (1, 2)].iter().all(|&(a, b)| {
+                v[a].dot(&v[b]).abs() <= REL_TOL * d[a] * d[b] + rounding * (d[a] + d[b])
+            });
             equal && perpendicular
         });
         if axes && seen > 0 {

@@ -637,3 +637,29 @@ fn virtual_copies_of_markers_are_not_markers() {
     assert!(rec.trial.index_of("LD1M0").is_none());
     assert!(rec.trial.index_of("LD1M").is_some());
 }
+
+#[test]
+fn segment_points_of_integer_files_and_of_vicons_own_order_are_not_markers() {
+    // Sample 03's gait-pig.c3d writes each Plug-in Gait segment origin, proximal, anterior, lateral (PELO PELP
+    // PELA PELL); sample 11's 2198928.c3d stores its trunk axes (o_Trunk, x_Trunk, …) as integers in steps of
+    // 0.104 mm, which round their lengths and right angles beyond a float file's precision. Read as markers,
+    // they were ghosts beside the markers of every frame.
+    let rec = load(&fixtures::sample("sample_03__gait-pig.c3d")).unwrap();
+    for output in ["A22:PELO", "A22:PELP", "A22:LFEA", "A22:RTOL"] {
+        assert!(
+            rec.trial.index_of(output).is_none(),
+            "{output} read as a marker"
+        );
+    }
+    assert_eq!(rec.trial.markers(), 13, "{:?}", rec.trial.labels);
+    let rec = load(&fixtures::sample("sample_11__2198928.c3d")).unwrap();
+    for output in ["o_Trunk", "x_Trunk", "y_Trunk", "z_Trunk"] {
+        assert!(
+            rec.trial.index_of(output).is_none(),
+            "{output} read as a marker"
+        );
+    }
+    for marker in ["LASI", "RKNE", "C7", "LSC", "SACR"] {
+        assert!(rec.trial.index_of(marker).is_some(), "{marker} missing");
+    }
+}
