@@ -4,7 +4,9 @@
 //! 1. **Which trajectories are markers**: the io layer already leaves out model outputs (Plug-in Gait angles,
 //!    forces, joint centres listed under POINT:ANGLES/FORCES/…); here anonymous trajectories (`*12`, `U7`,
 //!    empty names) and trajectories present in fewer than [`CalibrateOptions::min_present`] of the frames are
-//!    skipped, and subject prefixes are stripped (`Derrick:LASI` → `LASI`).
+//!    skipped, and subject prefixes are stripped (`Derrick:LASI` → `LASI`). A label on several trajectories of
+//!    one subject names none of them (each is skipped); on trajectories of several subjects, the caller
+//!    chooses the subject.
 //! 2. **Reference pose**: among the frames with the most markers present, the one whose pair distances are
 //!    closest to their medians over the trial (a typical pose, not a transient one). A marker missing there
 //!    is placed by a rigid fit (Kabsch) of the nearest frame where it is present.
@@ -379,9 +381,31 @@ pub fn select_markers(
             skipped: skipped.len(),
         });
     }
-    let mut by_name: HashMap<&str, Vec<usize>> = HashMap::new();
+    let mut by_name: HashMap<String, Vec<usize>> = HashMap::new();
     for (j, name) in &kept {
-        by_name.entry(name.as_str()).or_default().push(*j);
+        by_name.entry(name.clone()).or_default().push(*j);
+    }
+    // One label on several trajectories of one subject (Motion Analysis's Walk1.c3d writes its virtual VMID three
+    // times, at the mid-pelvis, mid-hip and mid-shoulder points): no trajectory of them can be told to be the
+    // marker, so none is. The same name under different subjects' prefixes is another matter: the caller picks
+    // the subject (below).
+    let same_label = |js: &[usize]| js.iter().all(|&j| trial.labels[j] == trial.labels[js[0]]);
+    let mut ambiguous: Vec<usize> = by_name
+        .values()
+        .filter(|js| js.len() > 1 && same_label(js))
+        .flatten()
+        .copied()
+        .collect();
+    ambiguous.sort_unstable();
+    if !ambiguous.is_empty() {
+        kept.retain(|(j, _)| !ambiguous.contains(j));
+        for &j in &ambiguous {
+            let count = by_name[split_subject(&trial.labels[j]).1.trim()].len();
+            skipped.push(Skipped {
+                label: trial.labels[j].clone(),
+                reason: format!("its name is on {count} trajectories"),
+            });
+        }
     }
     if let Some((name, js)) = kept
         .iter()
@@ -802,5 +826,32 @@ mod tests {
         .unwrap();
         assert_eq!(b.markers.len(), n);
         assert!(b.markers[0].position[0] > 1000.0);
+    }
+
+    #[test]
+    fn a_name_on_two_trajectories_of_one_subject_is_left_out_and_said_why() {
+        let mut t = crate::synthetic::labelled_turning_figure(&crate::synthetic::TurningOptions {
+            frames: 30,
+            ..Default::default()
+        });
+        let n = t.markers();
+        // A second "LTHI" 100 mm beside the first, as Motion Analysis's Jump2.c3d has two "LKNE" knee markers.
+        let k = t.index_of("LTHI").expect("the figure's thigh");
+        let j = t.add_trajectory("LTHI".into());
+        for f in 0..t.frames() {
+            let p = t
+                .get(f, k)
+                .map(|p| p + nalgebra::Vector3::new(0.0, 100.0, 0.0));
+            t.set(f, j, p);
+        }
+        let c = calibrate_with_report(&t, &CalibrateOptions::default()).expect("calibrates");
+        assert_eq!(c.template.markers.len(), n - 1);
+        assert!(c.template.index_of("LTHI").is_none());
+        let why: Vec<&Skipped> = c.skipped.iter().filter(|s| s.label == "LTHI").collect();
+        assert_eq!(why.len(), 2, "{:?}", c.skipped);
+        assert!(
+            why.iter()
+                .all(|s| s.reason == "its name is on 2 trajectories")
+        );
     }
 }
