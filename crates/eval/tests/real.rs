@@ -553,3 +553,17 @@ fn tennis_serve_wrist_bar_swapped_inside_every_bound_is_put_back() {
     );
     assert_accuracy(&e, 0.995, "");
 }
+
+/// c3d.org's golf swing (sample 13) has two markers on the club 602 ± 4 and 546 ± 10 mm from the club's markers
+/// at the hands, with no other marker within 400 mm: no pair under 450 mm checked them, and they went unnamed
+/// for the whole trial under clean + yaw (measured 0.9310). The calibration saw those pairs rigid, which is check
+/// enough at any length: measured 1.0.
+#[test]
+fn a_golf_clubs_far_markers_are_named_by_their_rigid_pairs() {
+    let t = mocap_io::load(&fixtures::sample("sample_13__golfswing.c3d"))
+        .unwrap()
+        .trial;
+    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
+    let e = run(&t, &template, Protocol::Clean, Rotate::Yaw);
+    assert_accuracy(&e, 0.999, "");
+}

@@ -231,6 +231,7 @@ fn assign_refitting(trial: &Trial, model: &BodyModel, options: &AutoOptions) -> 
     // The refitted statistics come from motion (`refit` gives none otherwise). The markers the first labelling
     // never named keep their standing statistics, which can pull the median range under `dynamic`'s threshold.
     refitted.dynamic = true;
+    refitted.far_rigid_pairs = false;
     let (second, second_checked) = assign_once(trial, &refitted, Some(model), options);
     let renamed = build_output(trial, &refitted, &second);
     // Both labellings judged on the same checks: every pair that either labelling's own motion shows rigid.

@@ -80,6 +80,12 @@ pub struct BodyModel {
     /// ../shared/data, under 3 mm for the standing ones). Only then do `bounds` say how far apart two markers on
     /// different segments may be; a static trial's bounds are one pose's.
     pub dynamic: bool,
+    /// Whether [`BodyModel::neighbour_pairs`] also checks pairs 450 mm apart or more whose distance the
+    /// calibration saw rigid (standard deviation under 2 % of it): a golf club's two markers, 602 ± 4 mm apart,
+    /// whose nearest other marker is 400 mm off and moves. Set with `dynamic` (a static trial sees every pair
+    /// rigid); a template refitted from a first labelling ([`crate::refit`]) has learnt that labelling's
+    /// mistakes along with its motion, and leaves it off.
+    pub far_rigid_pairs: bool,
     /// Per marker i, the markers k that [`grow`] measures it against when they are placed (bounds known, under
     /// 450 mm apart in the reference pose), ascending, with the bounds (lo, hi), their middle and half-width (at
     /// least 1 mm): the same for every row of every round of every boot, so worked out once here (they were a
@@ -258,6 +264,7 @@ impl BodyModel {
             grid_cells,
             coarse,
             dynamic,
+            far_rigid_pairs: dynamic,
             grow_pairs,
             orientation: std::sync::OnceLock::new(),
             template: template.clone(),
@@ -273,7 +280,8 @@ impl BodyModel {
     }
 
     /// Each marker's template neighbours checked over whole fragments: the markers whose pair has bounds with a
-    /// midpoint under 450 mm, as (marker, midpoint of the bounds, half their width but at least 5 mm).
+    /// midpoint under 450 mm, or that the calibration saw rigid (see `far_rigid_pairs`), as (marker, midpoint of
+    /// the bounds, half their width but at least 5 mm).
     pub fn neighbour_pairs(&self) -> Vec<Vec<(usize, f64, f64)>> {
         let n = self.len();
         (0..n)
@@ -283,7 +291,9 @@ impl BodyModel {
                     .filter_map(|k| {
                         let (lo, hi) = self.bounds[i * n + k];
                         let mean = 0.5 * (lo + hi);
-                        (lo.is_finite() && mean < 450.0)
+                        let (m, sd) = self.spread[i * n + k];
+                        let rigid = self.far_rigid_pairs && sd.is_finite() && sd < 0.02 * m;
+                        (lo.is_finite() && (mean < 450.0 || rigid))
                             .then(|| (k, mean, (0.5 * (hi - lo)).max(5.0)))
                     })
                     .collect()
