@@ -127,7 +127,14 @@ fn horn_rotation(h: &Matrix3<f64>, bound: f64) -> Option<UnitQuaternion<f64>> {
     let c2 = -2.0 * h.norm_squared();
     let c1 = -8.0 * h.determinant();
     // By cofactors along the first row: nalgebra's general determinant of a 4×4 runs an LU decomposition.
-    let c0: f64 = (0..4).map(|c| k[(0, c)] * cofactor4(&k, 0, c)).sum();
+    let c0: f64 = [
+        k[(0, 0)] * cofactor4::<0, 0>(&k),
+        k[(0, 1)] * cofactor4::<0, 1>(&k),
+        k[(0, 2)] * cofactor4::<0, 2>(&k),
+        k[(0, 3)] * cofactor4::<0, 3>(&k),
+    ]
+    .into_iter()
+    .sum();
     // From above the largest root the quartic is increasing and convex (its inflection points lie within
     // ±‖H‖/√3, below the root), so Newton's steps fall monotonically onto it.
     let mut lambda = bound;
@@ -147,8 +154,13 @@ fn horn_rotation(h: &Matrix3<f64>, bound: f64) -> Option<UnitQuaternion<f64>> {
     // The eigenvector: the largest column of adj(K − λI), whose columns all lie along it when λ is simple.
     let a = k - Matrix4::identity() * lambda;
     let mut best = (Vector4::zeros(), 0.0);
-    for c in 0..4 {
-        let col = Vector4::from_fn(|r, _| cofactor4(&a, r, c));
+    let columns = [
+        adjugate_column::<0>(&a),
+        adjugate_column::<1>(&a),
+        adjugate_column::<2>(&a),
+        adjugate_column::<3>(&a),
+    ];
+    for col in columns {
         let norm = col.norm_squared();
         if norm > best.1 {
             best = (col, norm);
@@ -165,17 +177,31 @@ fn horn_rotation(h: &Matrix3<f64>, bound: f64) -> Option<UnitQuaternion<f64>> {
     )))
 }
 
-/// The (r, c) cofactor of a 4×4 matrix: the signed determinant with row r and column c struck out.
-fn cofactor4(a: &Matrix4<f64>, r: usize, c: usize) -> f64 {
-    // The rows (columns) left when one is struck out, from a table rather than found by a loop on every call:
-    // a Horn fit takes twenty cofactors, and fits run thousands of times a trial.
+/// Column `C` of the adjugate of a 4×4 matrix: the cofactors (r, C), r = 0..4.
+#[inline(always)]
+fn adjugate_column<const C: usize>(a: &Matrix4<f64>) -> Vector4<f64> {
+    Vector4::new(
+        cofactor4::<0, C>(a),
+        cofactor4::<1, C>(a),
+        cofactor4::<2, C>(a),
+        cofactor4::<3, C>(a),
+    )
+}
+
+/// The (R, C) cofactor of a 4×4 matrix: the signed determinant with row R and column C struck out.
+// The row and column as constants: every index and the sign are then known where it is inlined, rather than
+// looked up and tested in each of a Horn fit's twenty cofactors (fits run thousands of times a trial). The same
+// products and sums as with them as arguments.
+#[inline(always)]
+fn cofactor4<const R: usize, const C: usize>(a: &Matrix4<f64>) -> f64 {
+    // The rows (columns) left when one is struck out.
     const LEFT: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
-    let (rows, cols) = (LEFT[r], LEFT[c]);
+    let (rows, cols) = (LEFT[R], LEFT[C]);
     let m = |i: usize, j: usize| a[(rows[i], cols[j])];
     let det = m(0, 0) * (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1))
         - m(0, 1) * (m(1, 0) * m(2, 2) - m(1, 2) * m(2, 0))
         + m(0, 2) * (m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0));
-    if (r + c).is_multiple_of(2) { det } else { -det }
+    if (R + C).is_multiple_of(2) { det } else { -det }
 }
 
 /// Kabsch's rotation through nalgebra's SVD, with the reflection case corrected.
