@@ -791,7 +791,11 @@ pub(crate) fn improve_in(
         let step = (frames / 100).max(1);
         // The sampled distances of each pair, taken once for both of its directions (`taken[i * n + k]`, a range
         // of `arena`): b − a is a − b negated, which squares to the same bits, in the same frames.
-        let mut arena: Vec<f64> = Vec::new();
+        // Room for every pair's samples at once, an upper bound (each pair is listed in both directions, and is
+        // taken for both at once): grown from empty it was copied over again a dozen times.
+        let per_pair = frames.div_ceil(step);
+        let listed = near.iter().flatten().filter(|p| p.sd.is_finite()).count();
+        let mut arena: Vec<f64> = Vec::with_capacity(listed * per_pair);
         let mut taken: Vec<Option<(usize, usize)>> = vec![None; n * n];
         for i in 0..n {
             for p in near[i].iter_mut() {

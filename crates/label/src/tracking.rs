@@ -1549,15 +1549,18 @@ pub(crate) fn refine_fragments_in(
     };
     // The names a fragment's permutation test is about (see below): its own, then its template neighbours held
     // in the middle frame of its sample, six at most.
+    // Made at its full size at once and only as far as it is kept (the filter reads and changes nothing): grown
+    // from one entry and cut afterwards, it reallocated at most calls.
     let labels_at = |holder: &[u32], i: usize, mid: usize| -> Vec<usize> {
-        let mut labels: Vec<usize> = vec![i];
+        let mut labels: Vec<usize> = Vec::with_capacity(6);
+        labels.push(i);
         labels.extend(
             near[i]
                 .iter()
                 .map(|x| x.0)
-                .filter(|&j| holder[mid * n + j] != NO_FRAGMENT),
+                .filter(|&j| holder[mid * n + j] != NO_FRAGMENT)
+                .take(5),
         );
-        labels.truncate(6);
         labels
     };
     // A fragment's list is in frame order, so its frames in `from..=to` are one run of it, found by bisection
