@@ -1596,6 +1596,8 @@ fn shrinking_icp(
 /// fewer than three pairs or a degenerate (collinear) set.
 pub fn kabsch(src: &[Point3<f64>], dst: &[Point3<f64>]) -> Option<Isometry3<f64>> {
     let n = src.len().min(dst.len());
+    // Both cut to `n`, so that the fit's reads (k < n) need no bound checks.
+    let (src, dst) = (&src[..n], &dst[..n]);
     let fit = crate::registration::fit(n, |k| (src[k], dst[k]))?;
     // A rotation about the line of (nearly) collinear points is not determined.
     if fit.degenerate {
