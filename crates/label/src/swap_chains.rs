@@ -153,7 +153,8 @@ const TELL_APART: f64 = 2.0;
 /// every chain of every pair: with three, the 42-marker trial of `label_once` takes 2.5 % more instructions to
 /// label, with all 14 % more).
 const TELLS: usize = 3;
-/// A fragment's frames the telling distances are measured in, at most (every third of its sampled frames).
+/// The telling distances are measured in every third of a fragment's sampled frames (8 of 24): every sixth
+/// lost three runs of the 1,020 self-calibrated ones, by up to 0.27 points.
 const TELL_SAMPLE_STEP: usize = 3;
 /// The squared deviation a check can add at most (4 deviations): a ghost or a wrong name nearby says nothing.
 const TELL_CAP: f64 = 16.0;
@@ -438,7 +439,7 @@ pub(crate) fn swap_chains_in(
                     continue; // each pair once
                 }
                 // For a template from motion, the neighbours that tell a from b by their distances' spread, if
-                // any; found when a chain holds both names (most pairs have none).
+                // any; looked up when a chain first holds both names.
                 let mut tells: Option<Vec<Telling>> = None;
                 // Every chain of fragments holding a or b, grown from each fragment not yet in a chain.
                 let mut pool: Vec<usize> = held_by[a].iter().chain(&held_by[b]).copied().collect();
