@@ -390,17 +390,16 @@ pub fn select_markers(
     // marker, so none is. The same name under different subjects' prefixes is another matter: the caller picks
     // the subject (below).
     let same_label = |js: &[usize]| js.iter().all(|&j| trial.labels[j] == trial.labels[js[0]]);
-    let mut ambiguous: Vec<usize> = by_name
+    // (trajectory, how many trajectories carry its label), in trajectory order.
+    let mut ambiguous: Vec<(usize, usize)> = by_name
         .values()
         .filter(|js| js.len() > 1 && same_label(js))
-        .flatten()
-        .copied()
+        .flat_map(|js| js.iter().map(move |&j| (j, js.len())))
         .collect();
     ambiguous.sort_unstable();
     if !ambiguous.is_empty() {
-        kept.retain(|(j, _)| !ambiguous.contains(j));
-        for &j in &ambiguous {
-            let count = by_name[split_subject(&trial.labels[j]).1.trim()].len();
+        kept.retain(|(j, _)| !ambiguous.iter().any(|a| a.0 == *j));
+        for &(j, count) in &ambiguous {
             skipped.push(Skipped {
                 label: trial.labels[j].clone(),
                 reason: format!("its name is on {count} trajectories"),
