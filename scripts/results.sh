@@ -16,14 +16,7 @@ trap 'rm -rf "$tmp"' EXIT
 # Progress lines go to a file, shown only when a run fails (a bad SEEDS list, a missing trial).
 run() { "$bin" "$@" 2>"$tmp/stderr" || { tail -n 5 "$tmp/stderr" >&2; exit 1; }; }
 t="$data/trials"
-# Every labelled trial of one subject (the two-player tennis file needs --subject; S09 is raw, unlabelled).
-trials=()
-for f in "$t"/*; do
-  case "$f" in
-    *S09_KneeltoRun02*|*2players*) ;;
-    *) trials+=("$f") ;;
-  esac
-done
+source scripts/trials.sh
 
 echo "## Self-calibrated (each trial's template learnt from itself), fragments input, seeds $seeds (cells: mean over seeds)"
 run eval "${trials[@]}" --protocol clean,soma --rotate none,yaw,so3 --method auto --seed "$seeds" --wide

@@ -10,12 +10,6 @@ data=${SWARMLABEL_DATA:-../shared/data}
 seeds=${1:-1-10}
 cargo build --release -q -p swarmlabel
 t="$data/trials"
-trials=()
-for f in "$t"/*; do
-  case "$f" in
-    *S09_KneeltoRun02*|*2players*) ;;
-    *) trials+=("$f") ;;
-  esac
-done
+source scripts/trials.sh
 target/release/swarmlabel eval "${trials[@]}" --protocol clean,soma --rotate none,yaw,so3 --method auto \
   --seed "$seeds" 2>/dev/null | grep '^|' | grep -v -- '---' | awk 'NR == 1 || !/^\| trial/'
