@@ -554,6 +554,29 @@ fn tennis_serve_wrist_bar_swapped_inside_every_bound_is_put_back() {
     assert_accuracy(&e, 0.995, "");
 }
 
+/// c3d.org's Basketball (sample 34, 64 markers, a player running and dribbling): under soma + yaw (seed 1) the
+/// first boot named the right foot and shank with the left's names (a flat foot fits its twin turned over), and
+/// tracking kept them swapped for the whole trial (measured 0.6256). The boot's distances from the foot to the knee
+/// above tell the twins apart: measured 1.0 (0.9839 swapping the twins' names alone, without the mirrored ones).
+#[test]
+fn a_basketball_players_feet_named_as_each_other_by_the_boot_are_put_right() {
+    let t = mocap_io::load(&fixtures::sample("sample_34__Basketball.c3d"))
+        .unwrap()
+        .trial;
+    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
+    let e = run_with(
+        &t,
+        &template,
+        CorruptOptions {
+            protocol: Protocol::Soma,
+            rotate: Rotate::Yaw,
+            seed: 1,
+            ..Default::default()
+        },
+    );
+    assert_accuracy(&e, 0.995, "");
+}
+
 /// c3d.org's golf swing (sample 13) has two markers on the club 602 ± 4 and 546 ± 10 mm from the club's markers
 /// at the hands, with no other marker within 400 mm: no pair under 450 mm checked them, and they went unnamed
 /// for the whole trial under clean + yaw (measured 0.9310). The calibration saw those pairs rigid, which is check

@@ -84,7 +84,8 @@ pub struct BodyModel {
     /// calibration saw rigid (standard deviation under 2 % of it): a golf club's two markers, 602 ± 4 mm apart,
     /// whose nearest other marker is 400 mm off and moves. Set with `dynamic` (a static trial sees every pair
     /// rigid); a template refitted from a first labelling ([`crate::refit`]) has learnt that labelling's
-    /// mistakes along with its motion, and leaves it off.
+    /// mistakes along with its motion, and leaves it off. [`crate::twins`] trusts the calibration's deviations
+    /// only with it on, for the same reason.
     pub far_rigid_pairs: bool,
     /// Per marker i, the markers k that [`grow`] measures it against when they are placed (bounds known, under
     /// 450 mm apart in the reference pose), ascending, with the bounds (lo, hi), their middle and half-width (at
@@ -96,6 +97,9 @@ pub struct BodyModel {
     /// and `dynamic`, which nothing changes once they are asked for (the refit sets `dynamic` on a new model
     /// before using it); a clone keeps them, as the copy with loose pairs dropped may (it changes `pairs` only).
     pub(crate) orientation: std::sync::OnceLock<crate::consistency::Tetrahedra>,
+    /// The left and right limb parts a boot may have named as each other ([`crate::twins`]), made when first
+    /// asked for; like `orientation`, they depend on what nothing changes once they are asked for.
+    pub(crate) twins: std::sync::OnceLock<crate::twins::Twins>,
     /// The template the model was made from ([`crate::refit`] starts from it).
     pub template: Template,
 }
@@ -267,6 +271,7 @@ impl BodyModel {
             far_rigid_pairs: dynamic,
             grow_pairs,
             orientation: std::sync::OnceLock::new(),
+            twins: std::sync::OnceLock::new(),
             template: template.clone(),
         }
     }
@@ -529,6 +534,14 @@ pub fn boot(model: &BodyModel, points: &[Point3<f64>], options: &BootOptions) ->
         };
         if better {
             best = Some(candidate);
+        }
+    }
+    // A limb part named as its twin on the other side fits every pair the boot checked (see [`crate::twins`]).
+    // Only an accepted boot is ever used by a template from motion, the one kind of template with twins to try.
+    if let Some(b) = best.as_mut().filter(|b| b.accepted) {
+        let twins = model.twins.get_or_init(|| crate::twins::Twins::new(model));
+        if !twins.is_empty() {
+            twins.repair(model, points, &mut b.assignment);
         }
     }
     best

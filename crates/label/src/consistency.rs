@@ -260,7 +260,7 @@ pub(crate) fn orientation_of(
 /// of the segment, within 8 mm + 5 % of the segment's size, and at least one onto another), the markers it swaps:
 /// (marker, its mirror). A left/right-symmetric cluster labelled as its mirror image needs all its names swapped
 /// at once; one swap alone breaks the cluster's own distances.
-fn mirror_images(model: &BodyModel) -> Vec<Option<Vec<(usize, usize)>>> {
+pub(crate) fn mirror_images(model: &BodyModel) -> Vec<Option<Vec<(usize, usize)>>> {
     let r = &model.reference;
     model
         .segments

@@ -12,6 +12,7 @@
 //!   [`tracking`]: frame-to-frame tracking, fragment votes and swap splits; [`consistency`]: whole-trial
 //!   local search on the fragment names; [`loose_pairs`]: rigid pairs refined from the trial itself; [`refit`]: a standing template's segments
 //!   refitted from the trial it labelled;
+//!   [`twins`]: a boot's left and right limb parts named as each other put right;
 //!   [`swap_chains`]: two names swapped back along chains of fragments; [`sporadic`]: names withdrawn that
 //!   the trial shows only in a few short fragments; [`report`]: the quality report;
 //!   [`auto`]: the whole robust pipeline.
@@ -38,3 +39,4 @@ pub mod swap_chains;
 pub mod synthetic;
 pub mod template;
 pub mod tracking;
+pub mod twins;
