@@ -41,8 +41,9 @@ const GAIN: f64 = 2.0;
 const MIN_CHECKS: usize = 10;
 /// Units next to each other: some pair of their markers is at most this far apart on average, millimetres.
 const NEXT_TO_MM: f64 = 450.0;
-/// Units joined into one, at most.
-const JOINED: usize = 4;
+/// Units joined into one, at most: a thigh, a shank and a foot. With 4 (a whole arm from the shoulder), the c3d.org
+/// sweep (seeds 1-3) was the same run by run and a labelling took 2.5% more instructions; with 2, one run lost 0.4%.
+const JOINED: usize = 3;
 /// Units (joined or not) tried, at most.
 const MOST_UNITS: usize = 400;
 
@@ -153,6 +154,8 @@ struct WayMaker<'a> {
     model: &'a BodyModel,
     checks: Vec<Check>,
     telling: std::collections::HashMap<(usize, usize), Vec<(usize, u32)>>,
+    /// Per (x, t, k, name k takes) within a segment, the check's index when it tells.
+    within: std::collections::HashMap<(usize, usize, usize, usize), Option<u32>>,
     in_unit: Vec<bool>,
 }
 
@@ -192,6 +195,26 @@ impl WayMaker<'_> {
                     .filter(|&&(k, _)| !self.in_unit[k])
                     .map(|&(_, e)| e),
             );
+            // The unit's own pairs within a segment: x–k as named, and the names both take (a foot's heel to its
+            // first and its fifth metatarsal, which the mirrored twins exchange). Pairs across the unit's segments
+            // keep their distances under a twin's names.
+            for &(k, tk) in &relabel {
+                if k == x
+                    || model.segment_of[k].is_none()
+                    || model.segment_of[k] != model.segment_of[x]
+                {
+                    continue;
+                }
+                let all = &mut self.checks;
+                let e = *self.within.entry((x, t, k, tk)).or_insert_with(|| {
+                    let (own, moved) = (spread(x, k)?, spread(t, tk)?);
+                    ((own.0 - moved.0).abs() > APART * own.1.min(moved.1)).then(|| {
+                        all.push(Check { x, k, own, moved });
+                        all.len() as u32 - 1
+                    })
+                });
+                checks.extend(e);
+            }
         }
         Way { relabel, checks }
     }
@@ -298,6 +321,7 @@ impl Twins {
             model,
             checks: Vec::new(),
             telling: std::collections::HashMap::new(),
+            within: std::collections::HashMap::new(),
             in_unit: vec![false; n],
         };
         let units: Vec<Vec<Way>> = sets
