@@ -5,7 +5,7 @@
 //! (`DIAG_TEMPLATE=subject.toml` to label against a template instead of one calibrated from the trial;
 //! `DIAG_RENAME=LD1M0=LD1M` to read the truth's names as the template's, as `eval --rename` does;
 //! `DIAG_GAPS=1` for how far each lost run is from a kept run of its marker;
-//! `DIAG_OFF=swap_chains,sporadic,consistency,loose_pairs,cross_check,refit` to switch those passes off;
+//! `DIAG_OFF=swap_chains,cluster_perms,sporadic,consistency,loose_pairs,cross_check,refit` to switch those passes off;
 //! `DIAG_BOOTS=K` (or a list of frames) to boot K frames spread over the trial alone and score each boot against the truth)
 
 use label::auto::{AutoOptions, InputKind, assign_with_model};
@@ -80,6 +80,9 @@ fn main() {
     let off = std::env::var("DIAG_OFF").unwrap_or_default();
     let options = AutoOptions {
         swap_chains: options.swap_chains.filter(|_| !off.contains("swap_chains")),
+        cluster_perms: options
+            .cluster_perms
+            .filter(|_| !off.contains("cluster_perms")),
         sporadic: options.sporadic.filter(|_| !off.contains("sporadic")),
         consistency: options.consistency.filter(|_| !off.contains("consistency")),
         loose_pairs: options.loose_pairs.filter(|_| !off.contains("loose_pairs")),

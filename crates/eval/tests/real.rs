@@ -577,6 +577,34 @@ fn a_basketball_players_feet_named_as_each_other_by_the_boot_are_put_right() {
     assert_accuracy(&e, 0.995, "");
 }
 
+/// c3d.org's Dance1 (sample 13, 40 markers): four markers 42–82 mm apart were named with two pairs exchanged (the
+/// plate turned over) for the whole trial under clean + yaw (measured 0.9000 on seeds 1–3); every distance of the
+/// plate fits its bounds either way, but 125–128 (82 ± 11 mm) and 126–127 (57 ± 4 mm) tell in their deviations:
+/// measured 1.0.
+#[test]
+fn a_dancers_marker_plate_named_turned_over_gets_its_names_back() {
+    let t = mocap_io::load(&fixtures::sample("sample_13__Dance1.c3d"))
+        .unwrap()
+        .trial;
+    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
+    let e = run(&t, &template, Protocol::Clean, Rotate::Yaw);
+    assert_accuracy(&e, 0.999, "");
+}
+
+/// c3d.org's Walking_Hybrid_1_3 (sample 26): the left shank plate's diagonally opposite markers L_SHANK_2 and
+/// L_SHANK_4 were named as each other under clean + yaw (measured 0.9332 on seeds 1–3). No marker off the plate
+/// tells the two apart by two deviations, which is what the swap of two names looks for; the plate's own pairs to
+/// the other two do: measured 1.0.
+#[test]
+fn a_walkers_shank_plate_with_two_corners_exchanged_gets_its_names_back() {
+    let t = mocap_io::load(&fixtures::sample("sample_26__Walking_Hybrid_1_3.c3d"))
+        .unwrap()
+        .trial;
+    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
+    let e = run(&t, &template, Protocol::Clean, Rotate::Yaw);
+    assert_accuracy(&e, 0.999, "");
+}
+
 /// c3d.org's golf swing (sample 13) has two markers on the club 602 ± 4 and 546 ± 10 mm from the club's markers
 /// at the hands, with no other marker within 400 mm: no pair under 450 mm checked them, and they went unnamed
 /// for the whole trial under clean + yaw (measured 0.9310). The calibration saw those pairs rigid, which is check

@@ -10,7 +10,8 @@
 //!    as votes too, so good labels stay and labels that disagree with the geometry are reported.
 //! 4. Whole fragments are checked against the template's pair distances and repaired: swaps, independent boots
 //!    spread over the trial, names for fragments left over, and a local search over the whole trial
-//!    ([`crate::consistency`]), then two names swapped along chains of fragments ([`crate::swap_chains`]);
+//!    ([`crate::consistency`]), then two names swapped along chains of fragments ([`crate::swap_chains`]) and a
+//!    small cluster's names permuted along them ([`crate::cluster_perms`]);
 //!    names the trial shows only in a few short fragments are withdrawn ([`crate::sporadic`]). With a standing
 //!    template, markers it holds in another pose are named by the distances the trial shows rigid
 //!    ([`crate::pose_free`]).
@@ -87,6 +88,9 @@ pub struct AutoOptions {
     pub sporadic: Option<crate::sporadic::SporadicOptions>,
     /// Swapping two names along chains of fragments ([`crate::swap_chains`]); `None` turns it off.
     pub swap_chains: Option<crate::swap_chains::SwapChainOptions>,
+    /// Permuting a small cluster's names along chains of fragments ([`crate::cluster_perms`]); `None` turns it
+    /// off.
+    pub cluster_perms: Option<crate::cluster_perms::ClusterPermOptions>,
     /// Dropping the template's rigid pairs that the voted names show to be loose in this trial, for the passes
     /// after the vote ([`crate::loose_pairs`]); `None` keeps them all.
     pub loose_pairs: Option<crate::loose_pairs::LoosePairOptions>,
@@ -119,6 +123,7 @@ impl Default for AutoOptions {
             consistency: Some(crate::consistency::ConsistencyOptions::default()),
             sporadic: Some(crate::sporadic::SporadicOptions::default()),
             swap_chains: Some(crate::swap_chains::SwapChainOptions::default()),
+            cluster_perms: Some(crate::cluster_perms::ClusterPermOptions::default()),
             loose_pairs: Some(crate::loose_pairs::LoosePairOptions::default()),
             pose_free: Some(crate::pose_free::PoseFreeOptions::default()),
             segment_place: true,
@@ -480,6 +485,10 @@ fn assign_once(
             if let Some(statik) = standing.filter(|_| model.dynamic) {
                 crate::swap_chains::swap_chains_in(statik, &obs, &frag_obs, &mut frag_names, sc);
             }
+        }
+        // A plate's names turned over with two pairs exchanged, which neither pass above can move.
+        if let Some(cp) = &options.cluster_perms {
+            crate::cluster_perms::permute_clusters_in(model, &obs, &frag_obs, &mut frag_names, cp);
         }
         if let Some(so) = &options.sporadic {
             // The names the input itself gave the fragments stay (linked points have no input fragments).

@@ -13,7 +13,8 @@
 //!   local search on the fragment names; [`loose_pairs`]: rigid pairs refined from the trial itself; [`refit`]: a standing template's segments
 //!   refitted from the trial it labelled;
 //!   [`twins`]: a boot's left and right limb parts named as each other put right;
-//!   [`swap_chains`]: two names swapped back along chains of fragments; [`sporadic`]: names withdrawn that
+//!   [`swap_chains`]: two names swapped back along chains of fragments; [`cluster_perms`]: a small cluster's names
+//!   permuted back along chains of fragments; [`sporadic`]: names withdrawn that
 //!   the trial shows only in a few short fragments; [`report`]: the quality report;
 //!   [`auto`]: the whole robust pipeline.
 #![deny(clippy::unwrap_used)]
@@ -23,6 +24,7 @@ pub mod auto;
 pub mod axis;
 pub mod boot;
 pub mod calibration;
+pub mod cluster_perms;
 pub mod consistency;
 pub mod experiment;
 mod float_order;
