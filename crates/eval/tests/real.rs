@@ -605,6 +605,33 @@ fn a_walkers_shank_plate_with_two_corners_exchanged_gets_its_names_back() {
     assert_accuracy(&e, 0.999, "");
 }
 
+/// The golf swing under soma + yaw (seed 2) boots only within a few frames of the pose its template was taken in,
+/// and none of the 32 frames the first boot tried was there: nothing was named (measured 0.00). Frames at even steps
+/// over the trial find one: measured 0.6839. (The rest is the swing's ring of markers named round itself.)
+#[test]
+fn a_golf_swing_that_boots_only_near_its_own_pose_is_still_booted() {
+    let t = mocap_io::load(&fixtures::sample("sample_13__golfswing.c3d"))
+        .unwrap()
+        .trial;
+    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
+    let e = run_with(
+        &t,
+        &template,
+        CorruptOptions {
+            protocol: Protocol::Soma,
+            rotate: Rotate::Yaw,
+            seed: 2,
+            ..Default::default()
+        },
+    );
+    assert!(
+        e.boots_accepted > 0,
+        "no boot accepted in {} attempts",
+        e.boot_attempts
+    );
+    assert_accuracy(&e, 0.6, "");
+}
+
 /// c3d.org's golf swing (sample 13) has two markers on the club 602 ± 4 and 546 ± 10 mm from the club's markers
 /// at the hands, with no other marker within 400 mm: no pair under 450 mm checked them, and they went unnamed
 /// for the whole trial under clean + yaw (measured 0.9310). The calibration saw those pairs rigid, which is check

@@ -461,6 +461,20 @@ impl State<'_> {
             .filter(|f| !picks.contains(f))
             .collect();
         picks.extend(extra);
+        // And if none of those either, frames at even steps over the whole trial, about DENSE more: a template from
+        // a fast motion boots only near its own pose (c3d.org's golf swing, soma + yaw seed 2, booted only within
+        // a few frames of its reference frame, none of the 32 above, and nothing was named: 0.00%, 68.39% with
+        // these). They cost only a trial that no other frame boots. A standing template has its fallbacks for
+        // that (see below), chosen among the frames above.
+        const DENSE: usize = 120;
+        if self.model.dynamic {
+            let step = (frames / DENSE).max(1);
+            let dense: Vec<usize> = (0..frames)
+                .step_by(step)
+                .filter(|f| !picks.contains(f))
+                .collect();
+            picks.extend(dense);
+        }
         let mut best: Option<(usize, crate::boot::Boot)> = None;
         // Every boot short of the entrance that a standing fallback could take, for the vote between them below.
         let mut fallbacks: Vec<(usize, crate::boot::Boot)> = Vec::new();
