@@ -605,6 +605,28 @@ fn a_walkers_shank_plate_with_two_corners_exchanged_gets_its_names_back() {
     assert_accuracy(&e, 0.999, "");
 }
 
+/// The same shank plate under soma + yaw (seed 1): its corners were exchanged on part of the trial only, in a chain
+/// of fragments that runs through it (measured 0.9485 renaming whole chains only). Renaming the fragments whose
+/// own checks fit the exchange: measured 0.9947.
+#[test]
+fn a_walkers_shank_plate_exchanged_partway_through_gets_its_names_back_there() {
+    let t = mocap_io::load(&fixtures::sample("sample_26__Walking_Hybrid_1_3.c3d"))
+        .unwrap()
+        .trial;
+    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
+    let e = run_with(
+        &t,
+        &template,
+        CorruptOptions {
+            protocol: Protocol::Soma,
+            rotate: Rotate::Yaw,
+            seed: 1,
+            ..Default::default()
+        },
+    );
+    assert_accuracy(&e, 0.99, "");
+}
+
 /// The golf swing under soma + yaw (seed 2) boots only within a few frames of the pose its template was taken in,
 /// and none of the 32 frames the first boot tried was there: nothing was named (measured 0.00). Frames at even steps
 /// over the trial find one: measured 0.6839. (The rest is the swing's ring of markers named round itself.)

@@ -8,12 +8,15 @@
 //!
 //! The distances do tell, in the calibration's deviations: 125–128 is 82 ± 11 mm and 126–127 57 ± 4 mm. For each
 //! cluster (see [`clusters`]) the fragments holding its names are taken in *chains* (every fragment holding one of
-//! them whose span meets a fragment in the chain), so that renaming the whole chain by a permutation of the
-//! cluster's names never names a marker twice in a frame. Each permutation is judged as [`crate::swap_chains`]'
-//! telling test judges a swap: over sampled frames of the chain's fragments, the capped squared deviations of their
-//! distances to the markers held (the cluster's included, under their permuted names) from the calibration's mean
-//! for the names as they are and as permuted, over the checks whose two means differ by two deviations. The best
-//! permutation that halves them, by 2 a check over 100 checks or more, is taken.
+//! them whose span meets a fragment in the chain). Each permutation of the cluster's names is tried on the whole
+//! chain and, for a swap that began or ended within it (under soma, mostly), on part of it: the fragments whose own
+//! checks fit the permutation better, the stretch they span, and from it or up to it; each part closed (a fragment
+//! whose new name another fragment holds in a frame they share is renamed too), so no marker is named twice in a
+//! frame. A renaming is judged as [`crate::swap_chains`]' telling test judges a swap: over sampled frames of the
+//! renamed fragments, the capped squared deviations of their distances to the markers held (the cluster's
+//! included, each under the name it would have) from the calibration's mean for the names as they are and as
+//! renamed, over the checks whose two means differ by two deviations. The best renaming that halves them, by 2 a
+//! check over 100 checks or more, is made.
 //!
 //! Only for a template from motion whose statistics the calibration saw (as [`crate::twins`]): a standing
 //! template's deviations are one pose's, and a refitted one's are its first labelling's.
@@ -166,37 +169,23 @@ pub(crate) fn permute_clusters_in(
         let perms = permutations(cluster.len());
         let slot = |i: usize| cluster.iter().position(|&c| c == i);
         let c = cluster.len();
-        // The checks that tell, the same in every frame: a check against a marker outside the cluster depends on
-        // the permutation only through the name the cluster's marker takes, so it is summed per (slot, name taken)
-        // and shared by the permutations that agree there (`out_tells`, per slot and other marker: the name's slot
-        // and the two spreads); a check inside the cluster is summed per permutation (`in_tells`: the permutation
-        // and the two spreads).
+        // The checks against markers outside the cluster that tell, the same in every frame: they depend on the
+        // permutation only through the name the cluster's marker takes, so they are summed per (slot, name taken)
+        // and shared by the permutations that agree there (`out_tells`, per slot and other marker: the slot of
+        // the name taken and the two spreads).
         let tells = |mine: (f64, f64), theirs: (f64, f64)| {
             (mine.0 - theirs.0).abs() > APART * mine.1.min(theirs.1)
         };
         type Spreads = ((f64, f64), (f64, f64));
         let mut out_tells: Vec<Vec<(usize, Spreads)>> = vec![Vec::new(); c * n];
-        let mut in_tells: Vec<Vec<(usize, Spreads)>> = vec![Vec::new(); c * n];
         for (sx, &x) in cluster.iter().enumerate() {
-            for other in (0..n).filter(|&k| k != x) {
+            for other in (0..n).filter(|&k| k != x && slot(k).is_none()) {
                 let Some(mine) = spread(x, other) else {
                     continue;
                 };
-                match slot(other) {
-                    None => {
-                        for (st, &t) in cluster.iter().enumerate() {
-                            if let Some(theirs) = spread(t, other).filter(|&th| tells(mine, th)) {
-                                out_tells[sx * n + other].push((st, (mine, theirs)));
-                            }
-                        }
-                    }
-                    Some(so) => {
-                        for (q, perm) in perms.iter().enumerate() {
-                            let (t, tk) = (cluster[perm[sx]], cluster[perm[so]]);
-                            if let Some(theirs) = spread(t, tk).filter(|&th| tells(mine, th)) {
-                                in_tells[sx * n + other].push((q, (mine, theirs)));
-                            }
-                        }
+                for (st, &t) in cluster.iter().enumerate() {
+                    if let Some(theirs) = spread(t, other).filter(|&th| tells(mine, th)) {
+                        out_tells[sx * n + other].push((st, (mine, theirs)));
                     }
                 }
             }
@@ -225,21 +214,17 @@ pub(crate) fn permute_clusters_in(
                 chain.push(g);
                 last = last.max(b);
             }
-            // Each permutation's sums over the chain's sampled observations: (own, moved, checks made). A check
-            // against a marker outside the cluster depends on the permutation only through the name `x` takes, so
-            // it is summed per (slot of x, name taken) and shared by the permutations that agree there; a check
-            // inside the cluster is summed per permutation.
-            let mut outside = vec![[0.0; 3]; c * c];
-            let mut inside = vec![[0.0; 3]; perms.len()];
-            let add = |s: &mut [f64; 3], d: f64, (mine, theirs): ((f64, f64), (f64, f64))| {
-                s[0] += deviation(d, mine);
-                s[1] += deviation(d, theirs);
-                s[2] += 1.0;
-            };
-            for &g in &chain {
-                let Some(sx) = names[g].and_then(|i| slot(i as usize)) else {
-                    continue;
-                };
+            // Each fragment's sampled checks: those against markers outside the cluster summed per name the
+            // fragment's marker may take (`out`, by slot: own, moved, checks), and those against the cluster's
+            // other holders kept one by one (`within`: the other's slot, its marker, the distance, and its
+            // fragment's place in the chain), as they depend on whether that fragment is renamed too.
+            let place = |g: usize| chain.iter().position(|&h| h == g);
+            let mut slots: Vec<usize> = Vec::with_capacity(chain.len());
+            let mut out: Vec<[f64; 3]> = vec![[0.0; 3]; chain.len() * c];
+            let mut within: Vec<Vec<(usize, usize, f64, usize)>> = vec![Vec::new(); chain.len()];
+            for (i, &g) in chain.iter().enumerate() {
+                let sx = names[g].and_then(|m| slot(m as usize)).unwrap_or(0);
+                slots.push(sx);
                 let x = cluster[sx];
                 let step = frag_obs[g].len().div_ceil(opts.samples.max(1)).max(1);
                 for &(f, k) in frag_obs[g].iter().step_by(step) {
@@ -249,46 +234,139 @@ pub(crate) fn permute_clusters_in(
                         if other == x || h == NONE {
                             continue;
                         }
-                        let (out, within) = (&out_tells[sx * n + other], &in_tells[sx * n + other]);
-                        if out.is_empty() && within.is_empty() {
-                            continue;
-                        }
-                        let d = (p - obs.points[h as usize]).norm();
-                        for &(st, m) in out {
-                            add(&mut outside[sx * c + st], d, m);
-                        }
-                        for &(q, m) in within {
-                            add(&mut inside[q], d, m);
+                        let d = || (p - obs.points[h as usize]).norm();
+                        match slot(other) {
+                            None => {
+                                let tells = &out_tells[sx * n + other];
+                                if tells.is_empty() {
+                                    continue;
+                                }
+                                let d = d();
+                                for &(st, (mine, theirs)) in tells {
+                                    let s = &mut out[i * c + st];
+                                    s[0] += deviation(d, mine);
+                                    s[1] += deviation(d, theirs);
+                                    s[2] += 1.0;
+                                }
+                            }
+                            Some(so) => {
+                                if let Some(j) = place(obs.fragment[h as usize] as usize) {
+                                    within[i].push((so, other, d(), j));
+                                }
+                            }
                         }
                     }
                 }
             }
-            let sums: Vec<[f64; 3]> = perms
-                .iter()
-                .zip(&inside)
-                .map(|(perm, within)| {
-                    (0..c).fold(*within, |s, sx| {
-                        let o = outside[sx * c + perm[sx]];
-                        [s[0] + o[0], s[1] + o[1], s[2] + o[2]]
-                    })
+            // The fragments of the chain each one meets in time, for the renamings that would name two at once.
+            let spans: Vec<(usize, usize)> = chain.iter().map(|&g| span(g)).collect();
+            let meets: Vec<Vec<usize>> = (0..chain.len())
+                .map(|i| {
+                    (0..chain.len())
+                        .filter(|&j| j != i && spans[j].0 <= spans[i].1 && spans[i].0 <= spans[j].1)
+                        .collect()
                 })
                 .collect();
-            let own: Vec<f64> = sums.iter().map(|s| s[0]).collect();
-            let moved: Vec<f64> = sums.iter().map(|s| s[1]).collect();
-            let made: Vec<usize> = sums.iter().map(|s| s[2] as usize).collect();
-            let best = (0..perms.len())
-                .filter(|&q| {
-                    made[q] >= opts.min_checks
-                        && moved[q] <= 0.5 * own[q]
-                        && own[q] - moved[q] >= opts.gain * made[q] as f64
-                })
-                .max_by(|&a, &b| (own[a] - moved[a]).total_cmp(&(own[b] - moved[b])));
-            let Some(q) = best else {
+            // The sums (own, moved, checks) of renaming the fragments `renamed` by permutation q, or `None` when
+            // that names a marker twice in a frame. With `all`, as if every other fragment were renamed as well
+            // (a fragment's own evidence, for choosing which to rename).
+            let judge = |q: usize, renamed: &[bool], only: Option<usize>| -> Option<[f64; 3]> {
+                let perm = &perms[q];
+                let mut s = [0.0; 3];
+                let every = only.is_some();
+                for i in (0..chain.len()).filter(|&i| only.map_or(renamed[i], |o| o == i)) {
+                    let (sx, to) = (slots[i], perm[slots[i]]);
+                    if !every && to != sx && meets[i].iter().any(|&j| !renamed[j] && slots[j] == to)
+                    {
+                        return None;
+                    }
+                    let o = out[i * c + to];
+                    s = [s[0] + o[0], s[1] + o[1], s[2] + o[2]];
+                    let x = cluster[sx];
+                    for &(so, other, d, j) in &within[i] {
+                        let Some(mine) = spread(x, other) else {
+                            continue;
+                        };
+                        let tk = if every || renamed[j] {
+                            cluster[perm[so]]
+                        } else {
+                            other
+                        };
+                        let t = cluster[to];
+                        let Some(theirs) = spread(t, tk).filter(|_| t != tk) else {
+                            continue;
+                        };
+                        if tells(mine, theirs) {
+                            s[0] += deviation(d, mine);
+                            s[1] += deviation(d, theirs);
+                            s[2] += 1.0;
+                        }
+                    }
+                }
+                Some(s)
+            };
+            let passes = |s: [f64; 3]| {
+                s[2] >= opts.min_checks as f64
+                    && s[1] <= 0.5 * s[0]
+                    && s[0] - s[1] >= opts.gain * s[2]
+            };
+            // For each permutation, the whole chain renamed, and the fragments whose own checks fit it better.
+            let all = vec![true; chain.len()];
+            let mut best: Option<(f64, usize, Vec<bool>)> = None;
+            for (q, perm) in perms.iter().enumerate() {
+                let fitting: Vec<bool> = (0..chain.len())
+                    .map(|i| judge(q, &all, Some(i)).is_some_and(|s| s[0] > s[1]))
+                    .collect();
+                let fit_spans = (0..chain.len()).filter(|&i| fitting[i]).map(|i| spans[i]);
+                let stretch = fit_spans
+                    .clone()
+                    .map(|s| s.0)
+                    .min()
+                    .zip(fit_spans.map(|s| s.1).max());
+                // The whole chain; the fragments whose own checks fit the permutation better; and those within,
+                // from and up to the stretch those span (a swap that began or ended within the chain).
+                let mut candidates = vec![all.clone()];
+                if let Some((from, to)) = stretch {
+                    candidates.push(fitting);
+                    candidates.push(
+                        (0..chain.len())
+                            .map(|i| spans[i].0 >= from && spans[i].1 <= to)
+                            .collect(),
+                    );
+                    candidates.push((0..chain.len()).map(|i| spans[i].0 >= from).collect());
+                    candidates.push((0..chain.len()).map(|i| spans[i].1 <= to).collect());
+                }
+                for mut renamed in candidates {
+                    // Closed: a fragment whose new name another holds in a frame they share is renamed too.
+                    let mut grown = true;
+                    while grown {
+                        grown = false;
+                        for i in 0..chain.len() {
+                            if !renamed[i] {
+                                continue;
+                            }
+                            let to = perm[slots[i]];
+                            for &j in &meets[i] {
+                                if !renamed[j] && slots[j] == to {
+                                    renamed[j] = true;
+                                    grown = true;
+                                }
+                            }
+                        }
+                    }
+                    if let Some(s) = judge(q, &renamed, None).filter(|&s| passes(s))
+                        && best.as_ref().is_none_or(|b| s[0] - s[1] > b.0)
+                    {
+                        best = Some((s[0] - s[1], q, renamed));
+                    }
+                }
+            }
+            let Some((_, q, rename)) = best else {
                 continue;
             };
-            for &g in &chain {
-                if let Some(s) = names[g].and_then(|i| slot(i as usize)) {
-                    names[g] = Some(cluster[perms[q][s]] as u32);
+            for (i, &g) in chain.iter().enumerate() {
+                if rename[i] {
+                    names[g] = Some(cluster[perms[q][slots[i]]] as u32);
                 }
             }
             // The holders of the chain's frames, under the new names (a chain's names are only its own).
@@ -323,6 +401,12 @@ mod tests {
     /// moving over 200 frames; its template, with the model called one from motion (a rigid figure's ranges are
     /// under the rule's 10 mm); and its observations, one fragment per marker for the whole trial.
     fn plate() -> (BodyModel, Observations) {
+        plate_broken_at(usize::MAX)
+    }
+
+    /// [`plate`], with each plate marker's fragment broken in two, P1's and P2's at frame `at`, P3's and P4's ten
+    /// frames later, so that the plate's fragments make one chain (its second fragments' ids are 7 more).
+    fn plate_broken_at(at: usize) -> (BodyModel, Observations) {
         let plate = [
             Point3::new(0.0, 0.0, 0.0),
             Point3::new(42.0, 0.0, 0.0),
@@ -360,7 +444,9 @@ mod tests {
         for f in 0..frames {
             for k in 0..trial.markers() {
                 obs.points.push(trial.get(f, k).expect("present"));
-                obs.fragment.push(k as u32);
+                let broken =
+                    (k < 2 && f >= at) || ((2..4).contains(&k) && f >= at.saturating_add(10));
+                obs.fragment.push(if broken { k + 7 } else { k } as u32);
             }
             obs.start.push(obs.points.len());
         }
@@ -386,6 +472,26 @@ mod tests {
         assert_eq!(names, right);
         // Named right, nothing moves.
         assert_eq!(permute_clusters(&model, &obs, &mut names, &opts), 0);
+        assert_eq!(names, right);
+    }
+
+    #[test]
+    fn a_plate_named_turned_over_halfway_through_gets_its_names_back_from_there() {
+        let (model, obs) = plate_broken_at(100);
+        let id = |m: &str| model.names.iter().position(|x| x == m).map(|i| i as u32);
+        let first: Vec<Option<u32>> = ["P1", "P2", "P3", "P4", "A", "B", "C"]
+            .iter()
+            .map(|m| id(m))
+            .collect();
+        let mut right = first.clone();
+        right.extend_from_slice(&first[..4]);
+        // The plate's second fragments took its names turned over; the first ones are right, so renaming the
+        // whole chain would break them.
+        let mut names = right.clone();
+        names.swap(7, 8);
+        names.swap(9, 10);
+        let opts = ClusterPermOptions::default();
+        assert_eq!(permute_clusters(&model, &obs, &mut names, &opts), 1);
         assert_eq!(names, right);
     }
 }
