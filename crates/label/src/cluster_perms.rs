@@ -165,6 +165,8 @@ pub(crate) fn permute_clusters_in(
     };
     let deviation = |d: f64, (mean, sd): (f64, f64)| (((d - mean) / sd).powi(2)).min(CAP);
     let mut renamed = 0;
+    // Each fragment's place in the chain at hand (NONE outside it).
+    let mut place_of = vec![NONE; names.len()];
     for cluster in &clusters {
         let perms = permutations(cluster.len());
         let slot = |i: usize| cluster.iter().position(|&c| c == i);
@@ -176,8 +178,30 @@ pub(crate) fn permute_clusters_in(
         let tells = |mine: (f64, f64), theirs: (f64, f64)| {
             (mine.0 - theirs.0).abs() > APART * mine.1.min(theirs.1)
         };
+        // A check's (mean, sd) as named and as it would be named.
         type Spreads = ((f64, f64), (f64, f64));
         let mut out_tells: Vec<Vec<(usize, Spreads)>> = vec![Vec::new(); c * n];
+        // And inside it, per (slot, other's slot): each pair of names the two may take that tells, as its place
+        // in a fragment's table (the first name's slot times the cluster's size plus the second's), with the two
+        // spreads.
+        let mut in_tells: Vec<Vec<(usize, Spreads)>> = vec![Vec::new(); c * c];
+        for (sx, &x) in cluster.iter().enumerate() {
+            for (so, &o) in cluster.iter().enumerate() {
+                let Some(mine) = spread(x, o).filter(|_| sx != so) else {
+                    continue;
+                };
+                for (st, &t) in cluster.iter().enumerate() {
+                    for (sk, &tk) in cluster.iter().enumerate() {
+                        if t == tk || (st == sx && sk == so) {
+                            continue;
+                        }
+                        if let Some(theirs) = spread(t, tk).filter(|&th| tells(mine, th)) {
+                            in_tells[sx * c + so].push((st * c + sk, (mine, theirs)));
+                        }
+                    }
+                }
+            }
+        }
         for (sx, &x) in cluster.iter().enumerate() {
             for other in (0..n).filter(|&k| k != x && slot(k).is_none()) {
                 let Some(mine) = spread(x, other) else {
@@ -190,6 +214,17 @@ pub(crate) fn permute_clusters_in(
                 }
             }
         }
+        // Per slot, the markers some check of it is against.
+        let telling_others: Vec<Vec<usize>> = (0..c)
+            .map(|sx| {
+                (0..n)
+                    .filter(|&k| match slot(k) {
+                        None => !out_tells[sx * n + k].is_empty(),
+                        Some(so) => !in_tells[sx * c + so].is_empty(),
+                    })
+                    .collect()
+            })
+            .collect();
         // The cluster's fragments, in chains.
         let mut members: Vec<usize> = (0..names.len())
             .filter(|&g| names[g].is_some_and(|i| slot(i as usize).is_some()))
@@ -214,24 +249,36 @@ pub(crate) fn permute_clusters_in(
                 chain.push(g);
                 last = last.max(b);
             }
-            // Each fragment's sampled checks: those against markers outside the cluster summed per name the
-            // fragment's marker may take (`out`, by slot: own, moved, checks), and those against the cluster's
-            // other holders kept one by one (`within`: the other's slot, its marker, the distance, and its
-            // fragment's place in the chain), as they depend on whether that fragment is renamed too.
-            let place = |g: usize| chain.iter().position(|&h| h == g);
-            let mut slots: Vec<usize> = Vec::with_capacity(chain.len());
-            let mut out: Vec<[f64; 3]> = vec![[0.0; 3]; chain.len() * c];
-            let mut within: Vec<Vec<(usize, usize, f64, usize)>> = vec![Vec::new(); chain.len()];
+            // Each fragment's sampled checks, summed: those against markers outside the cluster per name the
+            // fragment's marker may take (`out`, by slot: own, moved, checks), and those against each other
+            // fragment of the chain holding a cluster name in the frames sampled (its partner) per pair of names
+            // the two may take (`pairs`, per fragment: the partner and its table, by the slot the fragment's name
+            // takes times the cluster's size plus the slot the partner's takes). A renaming's sums are then looked
+            // up, fragment by fragment, whatever part of the chain it renames.
             for (i, &g) in chain.iter().enumerate() {
-                let sx = names[g].and_then(|m| slot(m as usize)).unwrap_or(0);
-                slots.push(sx);
-                let x = cluster[sx];
+                place_of[g] = i as u32;
+            }
+            let place = |g: usize| {
+                place_of
+                    .get(g)
+                    .copied()
+                    .filter(|&i| i != NONE)
+                    .map(|i| i as usize)
+            };
+            let slots: Vec<usize> = chain
+                .iter()
+                .map(|&g| names[g].and_then(|m| slot(m as usize)).unwrap_or(0))
+                .collect();
+            let mut out: Vec<[f64; 3]> = vec![[0.0; 3]; chain.len() * c];
+            let mut pairs: Vec<Vec<(usize, Vec<[f64; 3]>)>> = vec![Vec::new(); chain.len()];
+            for (i, &g) in chain.iter().enumerate() {
+                let sx = slots[i];
                 let step = frag_obs[g].len().div_ceil(opts.samples.max(1)).max(1);
                 for &(f, k) in frag_obs[g].iter().step_by(step) {
                     let p = obs.points[k];
-                    for other in 0..n {
+                    for &other in &telling_others[sx] {
                         let h = holder[f * n + other];
-                        if other == x || h == NONE {
+                        if h == NONE {
                             continue;
                         }
                         let d = || (p - obs.points[h as usize]).norm();
@@ -250,8 +297,28 @@ pub(crate) fn permute_clusters_in(
                                 }
                             }
                             Some(so) => {
-                                if let Some(j) = place(obs.fragment[h as usize] as usize) {
-                                    within[i].push((so, other, d(), j));
+                                let Some(j) = place(obs.fragment[h as usize] as usize) else {
+                                    continue;
+                                };
+                                let tells = &in_tells[sx * c + so];
+                                if tells.is_empty() {
+                                    continue;
+                                }
+                                let d = d();
+                                let own = deviation(d, tells[0].1.0);
+                                let at = match pairs[i].iter().position(|e| e.0 == j) {
+                                    Some(at) => at,
+                                    None => {
+                                        pairs[i].push((j, vec![[0.0; 3]; c * c]));
+                                        pairs[i].len() - 1
+                                    }
+                                };
+                                let table = &mut pairs[i][at].1;
+                                for &(e, (_, theirs)) in tells {
+                                    let s = &mut table[e];
+                                    s[0] += own;
+                                    s[1] += deviation(d, theirs);
+                                    s[2] += 1.0;
                                 }
                             }
                         }
@@ -268,40 +335,35 @@ pub(crate) fn permute_clusters_in(
                 })
                 .collect();
             // The sums (own, moved, checks) of renaming the fragments `renamed` by permutation q, or `None` when
-            // that names a marker twice in a frame. With `all`, as if every other fragment were renamed as well
-            // (a fragment's own evidence, for choosing which to rename).
-            let judge = |q: usize, renamed: &[bool], only: Option<usize>| -> Option<[f64; 3]> {
-                let perm = &perms[q];
-                let mut s = [0.0; 3];
-                let every = only.is_some();
-                for i in (0..chain.len()).filter(|&i| only.map_or(renamed[i], |o| o == i)) {
+            // that names a marker twice in a frame. With `only`, fragment `only`'s alone, as if every other
+            // fragment were renamed as well (its own evidence, for choosing which to rename).
+            // Fragment i's sums under permutation `perm`, the partners renamed as `renamed` says (all, with
+            // `every`); `None` when its new name is another's in a frame they share.
+            let one =
+                |i: usize, perm: &[usize], renamed: &[bool], every: bool| -> Option<[f64; 3]> {
                     let (sx, to) = (slots[i], perm[slots[i]]);
                     if !every && to != sx && meets[i].iter().any(|&j| !renamed[j] && slots[j] == to)
                     {
                         return None;
                     }
-                    let o = out[i * c + to];
-                    s = [s[0] + o[0], s[1] + o[1], s[2] + o[2]];
-                    let x = cluster[sx];
-                    for &(so, other, d, j) in &within[i] {
-                        let Some(mine) = spread(x, other) else {
-                            continue;
-                        };
-                        let tk = if every || renamed[j] {
-                            cluster[perm[so]]
-                        } else {
-                            other
-                        };
-                        let t = cluster[to];
-                        let Some(theirs) = spread(t, tk).filter(|_| t != tk) else {
-                            continue;
-                        };
-                        if tells(mine, theirs) {
-                            s[0] += deviation(d, mine);
-                            s[1] += deviation(d, theirs);
-                            s[2] += 1.0;
-                        }
+                    let mut s = out[i * c + to];
+                    for (j, table) in &pairs[i] {
+                        let sk = slots[*j];
+                        let tk = if every || renamed[*j] { perm[sk] } else { sk };
+                        let o = table[to * c + tk];
+                        s = [s[0] + o[0], s[1] + o[1], s[2] + o[2]];
                     }
+                    Some(s)
+                };
+            let judge = |q: usize, renamed: &[bool], only: Option<usize>| -> Option<[f64; 3]> {
+                let perm = &perms[q];
+                if let Some(i) = only {
+                    return one(i, perm, renamed, true);
+                }
+                let mut s = [0.0; 3];
+                for i in (0..chain.len()).filter(|&i| renamed[i]) {
+                    let o = one(i, perm, renamed, false)?;
+                    s = [s[0] + o[0], s[1] + o[1], s[2] + o[2]];
                 }
                 Some(s)
             };
@@ -314,9 +376,19 @@ pub(crate) fn permute_clusters_in(
             let all = vec![true; chain.len()];
             let mut best: Option<(f64, usize, Vec<bool>)> = None;
             for (q, perm) in perms.iter().enumerate() {
-                let fitting: Vec<bool> = (0..chain.len())
-                    .map(|i| judge(q, &all, Some(i)).is_some_and(|s| s[0] > s[1]))
+                let own_evidence: Vec<f64> = (0..chain.len())
+                    .map(|i| judge(q, &all, Some(i)).map_or(0.0, |s| s[0] - s[1]))
                     .collect();
+                // The whole chain renamed gains the sum of these, no more than their positive part, and a renaming
+                // passes only with a gain of `gain` a check over `min_checks` checks: a permutation whose
+                // fragments' own evidence cannot add up to that is not tried, on part of the chain either (most
+                // are not, and trying each part was most of the pass's time on a long trial).
+                if own_evidence.iter().map(|e| e.max(0.0)).sum::<f64>()
+                    < opts.gain * opts.min_checks as f64
+                {
+                    continue;
+                }
+                let fitting: Vec<bool> = own_evidence.iter().map(|&e| e > 0.0).collect();
                 let fit_spans = (0..chain.len()).filter(|&i| fitting[i]).map(|i| spans[i]);
                 let stretch = fit_spans
                     .clone()
@@ -338,19 +410,13 @@ pub(crate) fn permute_clusters_in(
                 }
                 for mut renamed in candidates {
                     // Closed: a fragment whose new name another holds in a frame they share is renamed too.
-                    let mut grown = true;
-                    while grown {
-                        grown = false;
-                        for i in 0..chain.len() {
-                            if !renamed[i] {
-                                continue;
-                            }
-                            let to = perm[slots[i]];
-                            for &j in &meets[i] {
-                                if !renamed[j] && slots[j] == to {
-                                    renamed[j] = true;
-                                    grown = true;
-                                }
+                    let mut todo: Vec<usize> = (0..chain.len()).filter(|&i| renamed[i]).collect();
+                    while let Some(i) = todo.pop() {
+                        let to = perm[slots[i]];
+                        for &j in &meets[i] {
+                            if !renamed[j] && slots[j] == to {
+                                renamed[j] = true;
+                                todo.push(j);
                             }
                         }
                     }
@@ -360,6 +426,9 @@ pub(crate) fn permute_clusters_in(
                         best = Some((s[0] - s[1], q, renamed));
                     }
                 }
+            }
+            for &g in &chain {
+                place_of[g] = NONE;
             }
             let Some((_, q, rename)) = best else {
                 continue;
