@@ -94,6 +94,28 @@ fn template_of(name: &str) -> Template {
     calibrate(&load(name, usize::MAX), &CalibrateOptions::default()).unwrap()
 }
 
+/// c3d.org sample `name` (in `../shared/data/c3d-samples`), labelled against the template calibrated from itself
+/// under `protocol` and `rotate` with `seed`.
+fn self_calibrated_sample(
+    name: &str,
+    protocol: Protocol,
+    rotate: Rotate,
+    seed: u64,
+) -> swarmlabel_eval::Evaluation {
+    let t = mocap_io::load(&fixtures::sample(name)).unwrap().trial;
+    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
+    run_with(
+        &t,
+        &template,
+        CorruptOptions {
+            protocol,
+            rotate,
+            seed,
+            ..Default::default()
+        },
+    )
+}
+
 const HC002D_STATIC: &str = "biomechzoo-mcgill--HC002D__Static__HC002D02.c3d";
 
 /// The whole of trial `name`, labelled against the template of the static trial `statik`.
@@ -560,20 +582,7 @@ fn tennis_serve_wrist_bar_swapped_inside_every_bound_is_put_back() {
 /// above tell the twins apart: measured 1.0 (0.9839 swapping the twins' names alone, without the mirrored ones).
 #[test]
 fn a_basketball_players_feet_named_as_each_other_by_the_boot_are_put_right() {
-    let t = mocap_io::load(&fixtures::sample("sample_34__Basketball.c3d"))
-        .unwrap()
-        .trial;
-    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
-    let e = run_with(
-        &t,
-        &template,
-        CorruptOptions {
-            protocol: Protocol::Soma,
-            rotate: Rotate::Yaw,
-            seed: 1,
-            ..Default::default()
-        },
-    );
+    let e = self_calibrated_sample("sample_34__Basketball.c3d", Protocol::Soma, Rotate::Yaw, 1);
     assert_accuracy(&e, 0.995, "");
 }
 
@@ -583,11 +592,7 @@ fn a_basketball_players_feet_named_as_each_other_by_the_boot_are_put_right() {
 /// measured 1.0.
 #[test]
 fn a_dancers_marker_plate_named_turned_over_gets_its_names_back() {
-    let t = mocap_io::load(&fixtures::sample("sample_13__Dance1.c3d"))
-        .unwrap()
-        .trial;
-    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
-    let e = run(&t, &template, Protocol::Clean, Rotate::Yaw);
+    let e = self_calibrated_sample("sample_13__Dance1.c3d", Protocol::Clean, Rotate::Yaw, 1);
     assert_accuracy(&e, 0.999, "");
 }
 
@@ -597,11 +602,12 @@ fn a_dancers_marker_plate_named_turned_over_gets_its_names_back() {
 /// the other two do: measured 1.0.
 #[test]
 fn a_walkers_shank_plate_with_two_corners_exchanged_gets_its_names_back() {
-    let t = mocap_io::load(&fixtures::sample("sample_26__Walking_Hybrid_1_3.c3d"))
-        .unwrap()
-        .trial;
-    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
-    let e = run(&t, &template, Protocol::Clean, Rotate::Yaw);
+    let e = self_calibrated_sample(
+        "sample_26__Walking_Hybrid_1_3.c3d",
+        Protocol::Clean,
+        Rotate::Yaw,
+        1,
+    );
     assert_accuracy(&e, 0.999, "");
 }
 
@@ -610,19 +616,11 @@ fn a_walkers_shank_plate_with_two_corners_exchanged_gets_its_names_back() {
 /// own checks fit the exchange: measured 0.9947.
 #[test]
 fn a_walkers_shank_plate_exchanged_partway_through_gets_its_names_back_there() {
-    let t = mocap_io::load(&fixtures::sample("sample_26__Walking_Hybrid_1_3.c3d"))
-        .unwrap()
-        .trial;
-    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
-    let e = run_with(
-        &t,
-        &template,
-        CorruptOptions {
-            protocol: Protocol::Soma,
-            rotate: Rotate::Yaw,
-            seed: 1,
-            ..Default::default()
-        },
+    let e = self_calibrated_sample(
+        "sample_26__Walking_Hybrid_1_3.c3d",
+        Protocol::Soma,
+        Rotate::Yaw,
+        1,
     );
     assert_accuracy(&e, 0.99, "");
 }
@@ -632,20 +630,7 @@ fn a_walkers_shank_plate_exchanged_partway_through_gets_its_names_back_there() {
 /// over the trial find one: measured 0.6839. (The rest is the swing's ring of markers named round itself.)
 #[test]
 fn a_golf_swing_that_boots_only_near_its_own_pose_is_still_booted() {
-    let t = mocap_io::load(&fixtures::sample("sample_13__golfswing.c3d"))
-        .unwrap()
-        .trial;
-    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
-    let e = run_with(
-        &t,
-        &template,
-        CorruptOptions {
-            protocol: Protocol::Soma,
-            rotate: Rotate::Yaw,
-            seed: 2,
-            ..Default::default()
-        },
-    );
+    let e = self_calibrated_sample("sample_13__golfswing.c3d", Protocol::Soma, Rotate::Yaw, 2);
     assert!(
         e.boots_accepted > 0,
         "no boot accepted in {} attempts",
@@ -660,10 +645,6 @@ fn a_golf_swing_that_boots_only_near_its_own_pose_is_still_booted() {
 /// enough at any length: measured 1.0.
 #[test]
 fn a_golf_clubs_far_markers_are_named_by_their_rigid_pairs() {
-    let t = mocap_io::load(&fixtures::sample("sample_13__golfswing.c3d"))
-        .unwrap()
-        .trial;
-    let template = calibrate(&t, &CalibrateOptions::default()).unwrap();
-    let e = run(&t, &template, Protocol::Clean, Rotate::Yaw);
+    let e = self_calibrated_sample("sample_13__golfswing.c3d", Protocol::Clean, Rotate::Yaw, 1);
     assert_accuracy(&e, 0.999, "");
 }

@@ -138,8 +138,9 @@ struct Way {
     checks: Vec<u32>,
 }
 
-/// A check of a way: its marker `x` taking name `t`, against a marker `k` outside the unit whose distance tells
-/// the two names apart, with the calibration's mean and deviation (floored) of x–k (`own`) and of t–k (`moved`).
+/// A check of a way: its marker `x` taking name `t`, against a marker `k` whose distance tells the two names
+/// apart (outside the unit, or in x's segment: see [`WayMaker::way`]), with the calibration's mean and deviation
+/// (floored) of x–k (`own`) and of t and the name k takes (`moved`).
 #[derive(Debug, Clone, PartialEq)]
 struct Check {
     x: usize,
