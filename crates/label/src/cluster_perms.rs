@@ -27,7 +27,8 @@ use crate::tracking::Observations;
 /// Options of [`permute_clusters`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClusterPermOptions {
-    /// Frames sampled per fragment, at most.
+    /// Frames sampled per fragment, at most. 48: with [`crate::swap_chains`]' 24, Dance's plate (clean + yaw seed
+    /// 3, four fragments over the trial, one telling pair each) made 96 checks, under the 100 a renaming needs.
     pub samples: usize,
     /// Checks a permutation needs at least.
     pub min_checks: usize,
