@@ -12,7 +12,7 @@
 //! chain and, for a swap that began or ended within it (under soma, mostly), on part of it: the fragments whose own
 //! checks fit the permutation better, the stretch they span, and from it or up to it; each part closed (a fragment
 //! whose new name another fragment holds in a frame they share is renamed too), so no marker is named twice in a
-//! frame. A renaming is judged as [`crate::swap_chains`]' telling test judges a swap: over sampled frames of the
+//! frame. A renaming is judged by the telling test ([`crate::telling`]): over sampled frames of the
 //! renamed fragments, the capped squared deviations of their distances to the markers held (the cluster's
 //! included, each under the name it would have) from the calibration's mean for the names as they are and as
 //! renamed, over the checks whose two means differ by two deviations. The best renaming that halves them, by 2 a
@@ -22,6 +22,7 @@
 //! template's deviations are one pose's, and a refitted one's are its first labelling's.
 
 use crate::boot::BodyModel;
+use crate::telling::{deviation, tells, trusts_deviations};
 use crate::tracking::Observations;
 
 /// Options of [`permute_clusters`].
@@ -52,13 +53,6 @@ const CLUSTER_MM: f64 = 100.0;
 const CLUSTER_MOST: usize = 5;
 /// The farthest apart two markers of a cluster are on average, millimetres.
 const CLUSTER_SPAN_MM: f64 = 150.0;
-/// The least standard deviation a check is measured in, millimetres (as the telling tests of
-/// [`crate::swap_chains`] and [`crate::twins`]).
-const SD_FLOOR_MM: f64 = 3.0;
-/// A check tells two names apart when their mean distances are this many standard deviations (the smaller) apart.
-const APART: f64 = 2.0;
-/// The most a check's squared deviation counts.
-const CAP: f64 = 16.0;
 
 /// No observation.
 const NONE: u32 = u32::MAX;
@@ -140,7 +134,7 @@ pub(crate) fn permute_clusters_in(
     opts: &ClusterPermOptions,
 ) -> usize {
     let n = model.len();
-    if !(model.dynamic && model.far_rigid_pairs) || n < 3 || names.is_empty() {
+    if !trusts_deviations(model) || n < 3 || names.is_empty() {
         return 0;
     }
     let clusters = clusters(model);
@@ -160,11 +154,7 @@ pub(crate) fn permute_clusters_in(
         (Some(a), Some(b)) => (a.0, b.0),
         _ => (1, 0),
     };
-    let spread = |i: usize, k: usize| {
-        let (mean, sd) = model.spread[i * n + k];
-        (mean.is_finite() && sd.is_finite()).then_some((mean, sd.max(SD_FLOOR_MM)))
-    };
-    let deviation = |d: f64, (mean, sd): (f64, f64)| (((d - mean) / sd).powi(2)).min(CAP);
+    let spread = |i: usize, k: usize| crate::telling::spread(model, i, k);
     let mut renamed = 0;
     // Each fragment's place in the chain at hand (NONE outside it).
     let mut place_of = vec![NONE; names.len()];
@@ -176,9 +166,6 @@ pub(crate) fn permute_clusters_in(
         // permutation only through the name the cluster's marker takes, so they are summed per (slot, name taken)
         // and shared by the permutations that agree there (`out_tells`, per slot and other marker: the slot of
         // the name taken and the two spreads).
-        let tells = |mine: (f64, f64), theirs: (f64, f64)| {
-            (mine.0 - theirs.0).abs() > APART * mine.1.min(theirs.1)
-        };
         // A check's (mean, sd) as named and as it would be named.
         type Spreads = ((f64, f64), (f64, f64));
         let mut out_tells: Vec<Vec<(usize, Spreads)>> = vec![Vec::new(); c * n];

@@ -39,6 +39,7 @@ pub mod segment_place;
 pub mod sporadic;
 pub mod swap_chains;
 pub mod synthetic;
+pub mod telling;
 pub mod template;
 pub mod tracking;
 pub mod twins;

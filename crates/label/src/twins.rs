@@ -13,8 +13,7 @@
 //! the same marker on the other side, with the twins' names) the boot's distances from the unit's markers to the
 //! markers outside it are measured, in standard deviations of the calibration, against the names as given and
 //! against the twins' names; the unit's names are swapped with their twins' when the twins fit clearly better (the
-//! test of [`crate::swap_chains`]' telling neighbours, per unit). Units are also tried joined, up to four next to
-//! each other: a shank and a foot swapped together agree with each other, and only the knee above tells. A flat
+//! telling test, [`crate::telling`], per unit). Units are also tried joined, up to three next to each other: a shank and a foot swapped together agree with each other, and only the knee above tells. A flat
 //! foot's names put on the other foot by a rigid fit land turned over, so a unit with a segment that is its own
 //! mirror image is also tried with the mirrored twins' names, and the one whose orientation checks flip least is
 //! taken.
@@ -25,15 +24,9 @@
 //! T-pose walk, soma + yaw seed 4, went from 87.83 to 73.88% with them).
 
 use crate::boot::BodyModel;
+use crate::telling::{deviation, spread, tells, trusts_deviations};
 use nalgebra::Point3;
 
-/// The least standard deviation a check is measured in, millimetres (as [`crate::swap_chains`]' telling test).
-const SD_FLOOR_MM: f64 = 3.0;
-/// A check tells a marker from its twin when their mean distances to the other marker are this many standard
-/// deviations (the smaller of the two) apart.
-const APART: f64 = 2.0;
-/// The most a check's squared deviation counts: a far outlier (a ghost's, a missing limb's) says no more than this.
-const CAP: f64 = 16.0;
 /// A swap must lower the squared deviation by this much per check, and to at most half.
 const GAIN: f64 = 2.0;
 /// Checks a swap needs at least. With 4, three boots of Capture0003 (18 markers, c3d.org sample 26) swapped a
@@ -161,16 +154,11 @@ struct WayMaker<'a> {
 }
 
 impl WayMaker<'_> {
-    /// The way of a relabelling, with its checks. A check tells when the two means are far apart for the sharper
-    /// of the two spreads: named right, a distance from a limb that swings (730 ± 175 mm) says little, named
-    /// wrong, one from a rigid neighbour (586 ± 15 mm) says much.
+    /// The way of a relabelling, with its checks: those that tell ([`crate::telling`]).
     fn way(&mut self, relabel: Relabel) -> Way {
         let model = self.model;
         let n = model.len();
-        let spread = |i: usize, k: usize| {
-            let (mean, sd) = model.spread[i * n + k];
-            (mean.is_finite() && sd.is_finite()).then_some((mean, sd.max(SD_FLOOR_MM)))
-        };
+        let spread = |i: usize, k: usize| spread(model, i, k);
         self.in_unit.iter_mut().for_each(|b| *b = false);
         for &(x, _) in &relabel {
             self.in_unit[x] = true;
@@ -183,7 +171,7 @@ impl WayMaker<'_> {
                     .filter(|&k| k != x && k != t)
                     .filter_map(|k| {
                         let (own, moved) = (spread(x, k)?, spread(t, k)?);
-                        ((own.0 - moved.0).abs() > APART * own.1.min(moved.1)).then(|| {
+                        tells(own, moved).then(|| {
                             all.push(Check { x, k, own, moved });
                             (k, all.len() as u32 - 1)
                         })
@@ -209,7 +197,7 @@ impl WayMaker<'_> {
                 let all = &mut self.checks;
                 let e = *self.within.entry((x, t, k, tk)).or_insert_with(|| {
                     let (own, moved) = (spread(x, k)?, spread(t, tk)?);
-                    ((own.0 - moved.0).abs() > APART * own.1.min(moved.1)).then(|| {
+                    tells(own, moved).then(|| {
                         all.push(Check { x, k, own, moved });
                         all.len() as u32 - 1
                     })
@@ -226,7 +214,7 @@ impl Twins {
     /// sets of such units (see below). Empty for a standing template, refitted or not (see the module
     /// docs).
     pub fn new(model: &BodyModel) -> Twins {
-        if !(model.dynamic && model.far_rigid_pairs) {
+        if !trusts_deviations(model) {
             return Twins {
                 units: Vec::new(),
                 checks: Vec::new(),
@@ -435,7 +423,6 @@ impl Twins {
         assignment: &[Option<usize>],
         out: &mut Vec<[f64; 3]>,
     ) {
-        let deviation = |d: f64, (mean, sd): (f64, f64)| (((d - mean) / sd).powi(2)).min(CAP);
         out.clear();
         out.extend(
             self.checks

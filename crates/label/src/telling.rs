@@ -1,0 +1,47 @@
+//! The telling test shared by [`crate::twins`] and [`crate::cluster_perms`]: whether the calibration's
+//! distance statistics tell a name from the one it would take, and how far a distance sits from them.
+//!
+//! A check compares a distance with the calibration's mean for a pair as named and as renamed, in that pair's
+//! standard deviations (floored, capped). It tells when the two means are far apart for the sharper of the two
+//! spreads: named right, a distance from a limb that swings (730 ± 175 mm) says little, named wrong, one from a
+//! rigid neighbour (586 ± 15 mm) says much. ([`crate::swap_chains`]' own telling test asks the two means to be
+//! apart for the wider spread, which a swap of two neighbours needs.)
+//!
+//! Only a template from motion whose statistics the calibration saw is trusted with it: a standing template's
+//! deviations are one pose's, and a refitted one's are its first labelling's ([`trusts_deviations`]).
+
+use crate::boot::BodyModel;
+
+/// The least standard deviation a check is measured in, millimetres (as [`crate::swap_chains`]' telling test).
+const SD_FLOOR_MM: f64 = 3.0;
+/// A check tells two names apart when their mean distances are this many standard deviations (the smaller of
+/// the two) apart.
+const APART: f64 = 2.0;
+/// The most a check's squared deviation counts: a far outlier (a ghost's, a missing limb's) says no more than this.
+const CAP: f64 = 16.0;
+
+/// Whether the model's deviations may be trusted (see the module docs): a template from motion, not refitted
+/// ([`BodyModel::far_rigid_pairs`] on).
+pub(crate) fn trusts_deviations(model: &BodyModel) -> bool {
+    model.dynamic && model.far_rigid_pairs
+}
+
+/// The calibration's mean and standard deviation (floored at [`SD_FLOOR_MM`]) of the distance of markers `i` and
+/// `k`, when it has them.
+#[inline]
+pub(crate) fn spread(model: &BodyModel, i: usize, k: usize) -> Option<(f64, f64)> {
+    let (mean, sd) = model.spread[i * model.len() + k];
+    (mean.is_finite() && sd.is_finite()).then_some((mean, sd.max(SD_FLOOR_MM)))
+}
+
+/// Whether a check with spreads `mine` (as named) and `theirs` (as renamed) tells the two names apart.
+#[inline]
+pub(crate) fn tells(mine: (f64, f64), theirs: (f64, f64)) -> bool {
+    (mine.0 - theirs.0).abs() > APART * mine.1.min(theirs.1)
+}
+
+/// The capped squared deviation of distance `d` from a spread (mean, sd).
+#[inline]
+pub(crate) fn deviation(d: f64, (mean, sd): (f64, f64)) -> f64 {
+    (((d - mean) / sd).powi(2)).min(CAP)
+}
