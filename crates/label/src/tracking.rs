@@ -1898,6 +1898,15 @@ pub(crate) fn pair_checks(
     (checks, fails)
 }
 
+/// Most rounds of [`name_leftovers`]; it stops earlier when a round names nothing. A round carries a name along a
+/// chain of fragments at most one gap it can bridge further (up to `bridge_gap` frames from where the name is
+/// held), and a marker nearly alone in view for long (the subject standing at the end of the walkway, 9 of 22
+/// markers seen, 4 of them under soma: Codamotion's gait wands) is a chain of dozens over 800 frames.
+/// 4 rounds named 86.4–87.6% of that trial (soma + yaw seeds 1–3), 64 name 87.2–89.8%; on the sample sweep 13
+/// runs went up and none down, on `self_runs.sh 1-10` 18 up and 3 down by at most 0.04. After the first round
+/// only fragments near a newly named one are scored again, so the rounds past the chains' ends cost little.
+const LEFTOVER_ROUNDS: usize = 64;
+
 /// Options of [`name_leftovers`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct LeftoverOptions {
@@ -1937,7 +1946,8 @@ impl Default for LeftoverOptions {
 ///
 /// A fragment may continue a name held just before it starts (or just after it ends): within `max_gap` frames by
 /// the name's own velocity; within `bridge_gap` frames when both sides' velocities are known, by their mean, which
-/// is exact for constant acceleration. Chains of such fragments are named one link per round.
+/// is exact for constant acceleration. Chains of such fragments are named one link per round (up to
+/// [`LEFTOVER_ROUNDS`]).
 ///
 /// For each unnamed fragment and each name free over the fragment's whole life, the name's position is predicted
 /// in a sample of the fragment's frames by the rigid fit of its group mates' template positions onto the points
@@ -2040,7 +2050,7 @@ pub(crate) fn name_leftovers_in(
     let reach = opts.max_gap.max(opts.bridge_gap) + 2;
     let mut cand_of: Vec<Option<(f64, usize)>> = vec![None; nf];
     let mut named_spans: Vec<(usize, usize)> = Vec::new();
-    for round in 0..4 {
+    for round in 0..LEFTOVER_ROUNDS {
         // For each frame and name, the last frame up to it and the first from it where the name is held. In the
         // first round for every name: one running row carried frame to frame and copied out, so each frame is one
         // pass over whole rows (the index arithmetic and bounds checks of a per-entry walk cost more than the
@@ -2776,6 +2786,35 @@ mod tests {
             &LeftoverOptions::default(),
         );
         assert_eq!(names, vec![Some(0), None, None]);
+    }
+
+    #[test]
+    fn a_marker_standing_alone_in_view_keeps_its_name_over_a_long_chain_of_fragments() {
+        // Marker 0 stands still (x = 500, 0.2 mm of jitter) with nothing else of the subject in view for 240
+        // frames, broken by occlusions of 3 frames into thirty fragments of 5 frames, the first named; a ghost
+        // 300 mm away lives all along.
+        let frames: Vec<Vec<(f64, u32)>> = (0..240)
+            .map(|f| {
+                let jitter = 0.2 * ((f % 3) as f64 - 1.0);
+                let ghost = (500.0 + 300.0 + jitter, 30);
+                if f % 8 < 5 {
+                    vec![(500.0 + jitter, (f / 8) as u32), ghost]
+                } else {
+                    vec![ghost]
+                }
+            })
+            .collect();
+        let refs: Vec<&[(f64, u32)]> = frames.iter().map(Vec::as_slice).collect();
+        let o = obs_of(&refs);
+        let model = BodyModel::new(&crate::template::Template::paper14());
+        let mut names = vec![None; 31];
+        names[0] = Some(0);
+        name_leftovers(&model, &o, &mut names, &LeftoverOptions::default());
+        // Every link of the chain. A round reaches at most one bridge (40 frames) further, and 4 rounds named
+        // only the fragments of the first 165 frames.
+        let mut want = vec![Some(0); 30];
+        want.push(None);
+        assert_eq!(names, want);
     }
 
     /// `coord` sorted as coordinates along `axis`, their span found as [`State::sort_columns`] finds it.
