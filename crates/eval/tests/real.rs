@@ -625,6 +625,20 @@ fn a_walkers_shank_plate_exchanged_partway_through_gets_its_names_back_there() {
     assert_accuracy(&e, 0.99, "");
 }
 
+/// The same plate under soma + yaw seed 2: its corners exchanged on two fragments of a chain of 57, and every part
+/// of the chain tried above also renamed right fragments, which made the checks worse (measured 0.9728). Each of
+/// the fragments that fit the exchange best tried alone, with what its renaming closes over: measured 0.9959.
+#[test]
+fn a_walkers_shank_plate_exchanged_on_two_fragments_of_a_long_chain_gets_its_names_back() {
+    let e = self_calibrated_sample(
+        "sample_26__Walking_Hybrid_1_3.c3d",
+        Protocol::Soma,
+        Rotate::Yaw,
+        2,
+    );
+    assert_accuracy(&e, 0.99, "");
+}
+
 /// The golf swing under soma + yaw (seed 2) boots only within a few frames of the pose its template was taken in,
 /// and none of the 32 frames the first boot tried was there: nothing was named (measured 0.00). Frames at even steps
 /// over the trial find one: measured 0.6839. (The rest is the swing's ring of markers named round itself.)

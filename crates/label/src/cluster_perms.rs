@@ -10,13 +10,13 @@
 //! cluster (see [`clusters`]) the fragments holding its names are taken in *chains* (every fragment holding one of
 //! them whose span meets a fragment in the chain). Each permutation of the cluster's names is tried on the whole
 //! chain and, for a swap that began or ended within it (under soma, mostly), on part of it: the fragments whose own
-//! checks fit the permutation better, the stretch they span, and from it or up to it; each part closed (a fragment
-//! whose new name another fragment holds in a frame they share is renamed too), so no marker is named twice in a
-//! frame. A renaming is judged by the telling test ([`crate::telling`]): over sampled frames of the
-//! renamed fragments, the capped squared deviations of their distances to the markers held (the cluster's
-//! included, each under the name it would have) from the calibration's mean for the names as they are and as
-//! renamed, over the checks whose two means differ by two deviations. The best renaming that halves them, by 2 a
-//! check over 100 checks or more, is made.
+//! checks fit the permutation better, the stretch they span, from it or up to it, and each of the few that fit it
+//! best alone ([`SEEDED`]); each part closed (a fragment whose new name another fragment holds in a frame they
+//! share is renamed too), so no marker is named twice in a frame. A renaming is judged by the telling test
+//! ([`crate::telling`]): over sampled frames of the renamed fragments, the capped squared deviations of their
+//! distances to the markers held (the cluster's included, each under the name it would have) from the
+//! calibration's mean for the names as they are and as renamed, over the checks whose two means differ by two
+//! deviations. The best renaming that halves them, by 2 a check over 100 checks or more, is made.
 //!
 //! Only for a template from motion whose statistics the calibration saw (as [`crate::twins`]): a standing
 //! template's deviations are one pose's, and a refitted one's are its first labelling's.
@@ -53,6 +53,12 @@ const CLUSTER_MM: f64 = 100.0;
 const CLUSTER_MOST: usize = 5;
 /// The farthest apart two markers of a cluster are on average, millimetres.
 const CLUSTER_SPAN_MM: f64 = 150.0;
+
+/// The fragments fitting a permutation best that are each tried alone (with the fragments its renaming closes
+/// over). Walking_Hybrid_1_3 under soma + yaw had L_SHANK_2 and L_SHANK_4 exchanged on two fragments of a chain
+/// of 57; every part above took right fragments with them and made the checks worse (seed 2: 97.28%, 99.59% with
+/// these; seed 3: 96.94 → 98.55%). 8 is a first choice: a swap of two names closes over two fragments or a few.
+const SEEDED: usize = 8;
 
 /// No observation.
 const NONE: u32 = u32::MAX;
@@ -395,6 +401,18 @@ pub(crate) fn permute_clusters_in(
                     );
                     candidates.push((0..chain.len()).map(|i| spans[i].0 >= from).collect());
                     candidates.push((0..chain.len()).map(|i| spans[i].1 <= to).collect());
+                }
+                // And each of the fragments whose own checks fit it best, alone (closed below): two fragments
+                // exchanged for a while within a long chain, which the parts above take with right ones.
+                let mut fitting_most: Vec<(f64, usize)> = own_evidence
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, e)| **e > 0.0)
+                    .map(|(i, &e)| (e, i))
+                    .collect();
+                fitting_most.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+                for &(_, i) in fitting_most.iter().take(SEEDED) {
+                    candidates.push((0..chain.len()).map(|j| j == i).collect());
                 }
                 for mut renamed in candidates {
                     // Closed: a fragment whose new name another holds in a frame they share is renamed too.
