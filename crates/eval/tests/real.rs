@@ -450,6 +450,24 @@ fn tennis_serve_wrong_names_blocking_right_ones_are_repaired() {
     assert!(e.scores.wrong_name <= 1200, "{} wrong", e.scores.wrong_name);
 }
 
+/// Two foot markers swapped for 200 frames are put back by the one neighbour rigidly tied to one of them: in
+/// OpenSim's dataWithNaNs under soma (seed 8) LTOE and LMT5 carried each other's names over frames 218–426
+/// (measured 0.9777). The heel marker is 237 ± 1 mm from LTOE and 217 ± 11 from LMT5, which the swap of two names
+/// took as telling nothing (under two of the larger deviation apart): measured 1.0.
+#[test]
+fn two_toe_markers_swapped_are_told_apart_by_the_heel_rigidly_tied_to_one() {
+    let e = self_calibrated_whole_with(
+        "opensim-core--OpenSim__Common__Test__dataWithNaNsWithSpaces.trc",
+        CorruptOptions {
+            protocol: Protocol::Soma,
+            rotate: Rotate::None,
+            seed: 8,
+            ..Default::default()
+        },
+    );
+    assert_accuracy(&e, 0.995, "");
+}
+
 /// Anonymous per-frame points are linked into fragments where they leave no doubt, so a fast-swinging limb is
 /// not lost between two frames: PiG Motion under soma + yaw with every frame's points shuffled (seed 1) was named
 /// 90.20% before the linking, as fragments it is named like tracklets input.
