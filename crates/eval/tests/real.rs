@@ -468,6 +468,23 @@ fn two_toe_markers_swapped_are_told_apart_by_the_heel_rigidly_tied_to_one() {
     assert_accuracy(&e, 0.995, "");
 }
 
+/// A forearm plate, two wrist markers and a hand marker named shifted round one another are put back as one
+/// cluster of seven: PronetoRun01 under soma + so3 (seed 7) carried RFADA as RFADP, RULN as RRAD and so on over
+/// frames 896–1246 of the run (measured 0.9797 with clusters of at most five); measured 0.9913.
+#[test]
+fn a_forearm_plate_with_its_wrist_named_round_itself_gets_its_names_back() {
+    let e = self_calibrated_whole_with(
+        "auto-marker-label--data__transfer_learning_data__PronetoRun01.c3d",
+        CorruptOptions {
+            protocol: Protocol::Soma,
+            rotate: Rotate::So3,
+            seed: 7,
+            ..Default::default()
+        },
+    );
+    assert_accuracy(&e, 0.988, "");
+}
+
 /// Anonymous per-frame points are linked into fragments where they leave no doubt, so a fast-swinging limb is
 /// not lost between two frames: PiG Motion under soma + yaw with every frame's points shuffled (seed 1) was named
 /// 90.20% before the linking, as fragments it is named like tracklets input.

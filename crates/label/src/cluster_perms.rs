@@ -49,8 +49,10 @@ impl Default for ClusterPermOptions {
 
 /// Markers closer together than this on average make a cluster (see [`clusters`]), millimetres.
 const CLUSTER_MM: f64 = 100.0;
-/// The most markers a cluster has.
-const CLUSTER_MOST: usize = 5;
+/// The most markers a cluster has. Seven: PronetoRun01's right forearm plate, wrist markers and hand marker (39–149
+/// mm apart, rigid to 3 mm but the hand's) were named shifted round one another over 400 frames of the run under
+/// soma (seed 3: 97.33%, 97.85% with seven; soma + so3 seed 7: 97.97 → 99.13%); five left them out.
+const CLUSTER_MOST: usize = 7;
 /// The farthest apart two markers of a cluster are on average, millimetres.
 const CLUSTER_SPAN_MM: f64 = 150.0;
 
@@ -59,6 +61,12 @@ const CLUSTER_SPAN_MM: f64 = 150.0;
 /// of 57; every part above took right fragments with them and made the checks worse (seed 2: 97.28%, 99.59% with
 /// these; seed 3: 96.94 → 98.55%). 8 is a first choice: a swap of two names closes over two fragments or a few.
 const SEEDED: usize = 8;
+
+/// The permutations of a chain tried on its parts at most, those whose fragments' own evidence adds up to most:
+/// every one of a cluster of five (120), the best seventh of six's 720 and the best 42nd of seven's 5,040. All of
+/// seven's made the pass 17 times as costly on PronetoRun01 (36M → 600M instructions under soma, seed 3) for the
+/// same names.
+const MOST_PERMS: usize = 120;
 
 /// No observation.
 const NONE: u32 = u32::MAX;
@@ -366,22 +374,50 @@ pub(crate) fn permute_clusters_in(
                     && s[1] <= 0.5 * s[0]
                     && s[0] - s[1] >= opts.gain * s[2]
             };
+            // Each fragment's gain (own minus moved) in its checks against the chain's other fragments, summed by
+            // the partner's slot, per pair of names the two may take: its own evidence under a permutation (every
+            // fragment renamed by it) is then one lookup per slot, not one per partner. A long chain under soma
+            // has dozens of partners per fragment, and a cluster of seven 5,040 permutations to weigh.
+            let cc = c * c;
+            let mut by_slot = vec![0.0f64; chain.len() * c * cc];
+            for (i, partners) in pairs.iter().enumerate() {
+                for (j, table) in partners {
+                    let base = (i * c + slots[*j]) * cc;
+                    for (sum, o) in by_slot[base..base + cc].iter_mut().zip(table) {
+                        *sum += o[0] - o[1];
+                    }
+                }
+            }
+            let own_gain = |i: usize, perm: &[usize]| -> f64 {
+                let to = perm[slots[i]];
+                let o = out[i * c + to];
+                let rows = &by_slot[i * c * cc..(i + 1) * c * cc];
+                (0..c).fold(o[0] - o[1], |g, sk| g + rows[sk * cc + to * c + perm[sk]])
+            };
             // For each permutation, the whole chain renamed, and the fragments whose own checks fit it better.
             let all = vec![true; chain.len()];
             let mut best: Option<(f64, usize, Vec<bool>)> = None;
-            for (q, perm) in perms.iter().enumerate() {
-                let own_evidence: Vec<f64> = (0..chain.len())
-                    .map(|i| judge(q, &all, Some(i)).map_or(0.0, |s| s[0] - s[1]))
-                    .collect();
-                // The whole chain renamed gains the sum of these, no more than their positive part, and a renaming
-                // passes only with a gain of `gain` a check over `min_checks` checks: a permutation whose
-                // fragments' own evidence cannot add up to that is not tried, on part of the chain either (most
-                // are not, and trying each part was most of the pass's time on a long trial).
-                if own_evidence.iter().map(|e| e.max(0.0)).sum::<f64>()
-                    < opts.gain * opts.min_checks as f64
-                {
-                    continue;
-                }
+            // The whole chain renamed gains the sum of the fragments' own evidence, no more than its positive
+            // part, and a renaming passes only with a gain of `gain` a check over `min_checks` checks: a
+            // permutation whose fragments' own evidence cannot add up to that is not tried, on part of the chain
+            // either (most are not, and trying each part was most of the pass's time on a long trial). Of the
+            // rest, the [`MOST_PERMS`] with the most positive evidence.
+            let mut promising: Vec<(f64, usize)> = perms
+                .iter()
+                .enumerate()
+                .filter_map(|(q, perm)| {
+                    let positive: f64 = (0..chain.len()).map(|i| own_gain(i, perm).max(0.0)).sum();
+                    (positive >= opts.gain * opts.min_checks as f64).then_some((positive, q))
+                })
+                .collect();
+            if promising.len() > MOST_PERMS {
+                promising.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+                promising.truncate(MOST_PERMS);
+                promising.sort_by_key(|p| p.1);
+            }
+            for &(_, q) in &promising {
+                let perm = &perms[q];
+                let own_evidence: Vec<f64> = (0..chain.len()).map(|i| own_gain(i, perm)).collect();
                 let fitting: Vec<bool> = own_evidence.iter().map(|&e| e > 0.0).collect();
                 let fit_spans = (0..chain.len()).filter(|&i| fitting[i]).map(|i| spans[i]);
                 let stretch = fit_spans
