@@ -321,6 +321,22 @@ fn a_t_pose_template_names_the_hanging_arms_of_the_walk() {
     assert!(report.summary().contains("rigid distances alone"));
 }
 
+/// A T-pose template's arm pairs, rigid in the walk at other distances than standing, do not judge which of the
+/// two labellings is kept: subject01's walk under soma + so3 (seed 10) kept the first (measured 0.9607), whose arms
+/// are partly unnamed, because naming them right disagreed with the T-pose; the refitted one is kept now:
+/// measured 1.0.
+#[test]
+fn a_t_pose_templates_arm_pairs_do_not_judge_the_refit() {
+    let e = static_calibrated(
+        "opensim-models--Pipelines__Gait2392_Simbody__subject01_static.trc",
+        "opensim-models--Pipelines__Gait2392_Simbody__subject01_walk1.trc",
+        Protocol::Soma,
+        Rotate::So3,
+        10,
+    );
+    assert_accuracy(&e, 0.995, "walk");
+}
+
 /// A template from a static trial has markers taken off before the motion trials (HC002D's static has 15 the turn
 /// lacks: medial malleoli, knee-axis wands, virtual points). Ghosts near where they would be used to get their
 /// names for a few frames, each a name with no right answer in the turn, so a class with an F1 of 0: the turn's F1

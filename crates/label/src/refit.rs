@@ -82,17 +82,29 @@ pub fn refit(standing: &Template, labelled: &Trial, opts: &RefitOptions) -> Opti
     })
 }
 
+/// How far (in standing tolerances) a refit's mean distance of a pair may be from the standing one for the pair
+/// to count in [`agreement`]. OpenSim's subject01 stands in a T-pose and walks with its arms down: its arm pairs are
+/// rigid in the walk at other distances, so a labelling naming the arms right scored worse than one leaving them
+/// unnamed, and the refitted labelling (100% on five soma runs) was dropped for the first (96.07–98.81%). Two: of
+/// `standing_runs.sh 1-10` six runs went up and one down (HC002D25 soma seed 9, 98.47 → 96.18%), mean 99.59 →
+/// 99.66%; of `one_frame_statics.py 1-10` three down (PiG soma + yaw seed 1, 100 → 97.71%), mean 98.28 → 98.27%.
+/// One tolerance lost more of both.
+pub const POSE_DEPENDENT: f64 = 2.0;
+
 /// How well a labelled trial (columns named with the templates' names; others ignored) agrees with the standing
 /// template where the motion shows markers rigid: over every pair of markers that share a segment of one of the
 /// `refitted` templates (each pair once) and every frame that names both, 1 − 2·min(1, |d − m| / tol) summed,
-/// with m the standing mean and tol the standing tolerance ([`crate::boot::pair_tolerance`]: 8 mm + 6 % + 3 sd): 1 for a distance right on the standing one, −1 for one at or beyond the tolerance. Graded, not
-/// counted: the two markers of a wrist bar, swapped, stay within the tolerance of each other's distances.
+/// with m the standing mean and tol the standing tolerance ([`crate::boot::pair_tolerance`]: 8 mm + 6 % + 3 sd):
+/// 1 for a distance right on the standing one, −1 for one at or beyond the tolerance. Graded, not counted: the two
+/// markers of a wrist bar, swapped, stay within the tolerance of each other's distances.
 ///
 /// A segment the motion shows rigid keeps the distances it had standing, so a right name adds agreeing pairs
 /// and a wrong one disagreeing pairs, whichever template made the labelling. [`crate::auto`] scores both its
 /// labellings on the segments of both their refits, the same checks for each, and keeps the second only when it
 /// agrees better (the refit learns from the first labelling's names, and where those are wrong for long, two
 /// markers of a wrist bar swapped for a third of the trial, say, it can make them wrong for longer).
+///
+/// A pair whose mean in a refit is over [`POSE_DEPENDENT`] tolerances from the standing one is left out.
 pub fn agreement(standing: &Template, refitted: &[&Template], labelled: &Trial) -> f64 {
     let column = |name: &str| labelled.labels.iter().position(|l| l == name);
     let mut checks: Vec<(usize, usize, f64, f64)> = Vec::new();
@@ -103,12 +115,19 @@ pub fn agreement(standing: &Template, refitted: &[&Template], labelled: &Trial) 
                     if let (Some(ca), Some(cb), Some(d)) =
                         (column(a), column(b), standing.distance(a, b))
                     {
-                        checks.push((
-                            ca.min(cb),
-                            ca.max(cb),
-                            d.mean_mm,
-                            crate::boot::pair_tolerance(d.mean_mm, d.sd_mm),
-                        ));
+                        let tol = crate::boot::pair_tolerance(d.mean_mm, d.sd_mm);
+                        // A pair the motion holds rigid at another distance than the static's is the pose's
+                        // (a T-pose's shoulder to upper arm, the arm hanging in the walk): a right name there
+                        // disagrees.
+                        let posed = refitted.iter().any(|r| {
+                            r.distance(a, b).is_some_and(|e| {
+                                (e.mean_mm - d.mean_mm).abs() > POSE_DEPENDENT * tol
+                            })
+                        });
+                        if posed {
+                            continue;
+                        }
+                        checks.push((ca.min(cb), ca.max(cb), d.mean_mm, tol));
                     }
                 }
             }
