@@ -63,9 +63,9 @@ const CLUSTER_SPAN_MM: f64 = 150.0;
 const SEEDED: usize = 8;
 
 /// The permutations of a chain tried on its parts at most, those whose fragments' own evidence adds up to most:
-/// every one of a cluster of five (120), the best seventh of six's 720 and the best 42nd of seven's 5,040. All of
-/// seven's made the pass 17 times as costly on PronetoRun01 (36M → 600M instructions under soma, seed 3) for the
-/// same names.
+/// every one of a cluster of five (120), the best sixth of six's 720 and the best 42nd of seven's 5,040. On
+/// PronetoRun01 (soma, seed 3), whose forearm is a cluster of seven, all of them took the whole labelling from 570M
+/// instructions (clusters of at most five) to 2.18G; with these, 798M, and the same names.
 const MOST_PERMS: usize = 120;
 
 /// No observation.
@@ -336,35 +336,29 @@ pub(crate) fn permute_clusters_in(
                         .collect()
                 })
                 .collect();
-            // The sums (own, moved, checks) of renaming the fragments `renamed` by permutation q, or `None` when
-            // that names a marker twice in a frame. With `only`, fragment `only`'s alone, as if every other
-            // fragment were renamed as well (its own evidence, for choosing which to rename).
-            // Fragment i's sums under permutation `perm`, the partners renamed as `renamed` says (all, with
-            // `every`); `None` when its new name is another's in a frame they share.
-            let one =
-                |i: usize, perm: &[usize], renamed: &[bool], every: bool| -> Option<[f64; 3]> {
-                    let (sx, to) = (slots[i], perm[slots[i]]);
-                    if !every && to != sx && meets[i].iter().any(|&j| !renamed[j] && slots[j] == to)
-                    {
-                        return None;
-                    }
-                    let mut s = out[i * c + to];
-                    for (j, table) in &pairs[i] {
-                        let sk = slots[*j];
-                        let tk = if every || renamed[*j] { perm[sk] } else { sk };
-                        let o = table[to * c + tk];
-                        s = [s[0] + o[0], s[1] + o[1], s[2] + o[2]];
-                    }
-                    Some(s)
-                };
-            let judge = |q: usize, renamed: &[bool], only: Option<usize>| -> Option<[f64; 3]> {
-                let perm = &perms[q];
-                if let Some(i) = only {
-                    return one(i, perm, renamed, true);
+            // Fragment i's sums (own, moved, checks) under permutation `perm`, the partners renamed as `renamed`
+            // says; `None` when its new name is another's in a frame they share.
+            let one = |i: usize, perm: &[usize], renamed: &[bool]| -> Option<[f64; 3]> {
+                let (sx, to) = (slots[i], perm[slots[i]]);
+                if to != sx && meets[i].iter().any(|&j| !renamed[j] && slots[j] == to) {
+                    return None;
                 }
+                let mut s = out[i * c + to];
+                for (j, table) in &pairs[i] {
+                    let sk = slots[*j];
+                    let tk = if renamed[*j] { perm[sk] } else { sk };
+                    let o = table[to * c + tk];
+                    s = [s[0] + o[0], s[1] + o[1], s[2] + o[2]];
+                }
+                Some(s)
+            };
+            // The sums of renaming the fragments `renamed` by permutation q, or `None` when that names a marker
+            // twice in a frame.
+            let judge = |q: usize, renamed: &[bool]| -> Option<[f64; 3]> {
+                let perm = &perms[q];
                 let mut s = [0.0; 3];
                 for i in (0..chain.len()).filter(|&i| renamed[i]) {
-                    let o = one(i, perm, renamed, false)?;
+                    let o = one(i, perm, renamed)?;
                     s = [s[0] + o[0], s[1] + o[1], s[2] + o[2]];
                 }
                 Some(s)
@@ -374,9 +368,9 @@ pub(crate) fn permute_clusters_in(
                     && s[1] <= 0.5 * s[0]
                     && s[0] - s[1] >= opts.gain * s[2]
             };
-            // Each fragment's gain (own minus moved) in its checks against the chain's other fragments, summed by
-            // the partner's slot, per pair of names the two may take: its own evidence under a permutation (every
-            // fragment renamed by it) is then one lookup per slot, not one per partner. A long chain under soma
+            // Each fragment's own evidence for a permutation: its gain (own minus moved) with every fragment of the
+            // chain renamed by it. Its checks against the chain's other fragments are summed by the partner's slot,
+            // per pair of names the two may take, so that is one lookup per slot, not one per partner. A long chain under soma
             // has dozens of partners per fragment, and a cluster of seven 5,040 permutations to weigh.
             let cc = c * c;
             let mut by_slot = vec![0.0f64; chain.len() * c * cc];
@@ -462,7 +456,7 @@ pub(crate) fn permute_clusters_in(
                             }
                         }
                     }
-                    if let Some(s) = judge(q, &renamed, None).filter(|&s| passes(s))
+                    if let Some(s) = judge(q, &renamed).filter(|&s| passes(s))
                         && best.as_ref().is_none_or(|b| s[0] - s[1] > b.0)
                     {
                         best = Some((s[0] - s[1], q, renamed));

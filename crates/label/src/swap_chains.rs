@@ -152,10 +152,9 @@ const TELL_APART: f64 = 2.0;
 /// Or by this many of the smaller one: a neighbour rigidly tied to one of the two tells, however loose its tie to
 /// the other. In OpenSim's dataWithNaNs (soma, seed 8) LTOE and LMT5 were swapped over frames 218–426; the heel
 /// marker LCAL is 237 ± 1.1 mm (3, floored) from LTOE and 217 ± 10.7 from LMT5, under two of the larger deviation
-/// apart, and no other neighbour told them (97.77%; 100% with this). Four, not [`TELL_APART`]'s two: the smaller
-/// deviation alone
-/// (two of it) also swapped Walking_Hybrid_1_5's shank plate corners wrongly under soma + yaw (98.24 → 97.10%);
-/// with four, no run of `samples_sweep.sh 1-3`, `self_runs.sh 1-10`, `standing_runs.sh 1-10` or
+/// apart, and no other neighbour told them (97.77%; 100% with this). Four, not [`TELL_APART`]'s two: two of the
+/// smaller deviation also swapped Walking_Hybrid_1_5's shank plate corners wrongly under soma + yaw (98.24 →
+/// 97.10%); with four, no run of `samples_sweep.sh 1-3`, `self_runs.sh 1-10`, `standing_runs.sh 1-10` or
 /// `one_frame_statics.py 1-10` went down.
 const TELL_SHARP: f64 = 4.0;
 /// The telling neighbours a pair is checked against, at most: those that tell it apart best (the pass runs over
