@@ -68,7 +68,7 @@ const SEEDED: usize = 8;
 /// instructions (clusters of at most five) to 2.18G; with these, 798M, and the same names.
 const MOST_PERMS: usize = 120;
 
-/// No observation.
+/// No observation, or no place in the chain (`holder` as [`Observations::holders_u32`] makes it).
 const NONE: u32 = u32::MAX;
 
 /// The template's small clusters: the connected sets of markers under [`CLUSTER_MM`] apart on average (in the
@@ -155,15 +155,7 @@ pub(crate) fn permute_clusters_in(
     if clusters.is_empty() {
         return 0;
     }
-    let frames = obs.frames;
-    let mut holder = vec![NONE; frames * n];
-    for (g, name) in names.iter().enumerate() {
-        if let Some(i) = name.map(|i| i as usize) {
-            for &(f, k) in &frag_obs[g] {
-                holder[f * n + i] = k as u32;
-            }
-        }
-    }
+    let mut holder = obs.holders_u32(n, frag_obs, names);
     let span = |g: usize| match (frag_obs[g].first(), frag_obs[g].last()) {
         (Some(a), Some(b)) => (a.0, b.0),
         _ => (1, 0),

@@ -21,6 +21,7 @@
 //! cluster's names fit swapped (HC002D's wrist bar and hand marker).
 
 use crate::boot::BodyModel;
+use crate::telling::{deviation, spread};
 use crate::tracking::Observations;
 
 /// Options of [`swap_chains`].
@@ -50,8 +51,7 @@ impl Default for SwapChainOptions {
     }
 }
 
-/// No observation. (`holder` keeps observation indices as u32, as the fragment ids are: half the memory to set
-/// up and to read; 2³² observations would be 96 GB of points.)
+/// No observation (`holder` keeps observation indices as u32: see [`Observations::holders_u32`]).
 const NONE: u32 = u32::MAX;
 
 /// One checked pair: the other marker and the distance bounds (millimetres) with the slack a distance outside
@@ -131,7 +131,7 @@ const STANDING_MM: f64 = 4.0;
 const STANDING_SHARE: f64 = 0.03;
 
 /// One neighbour that tells a pair (a, b) apart, for a template from motion: the neighbour, and the mean and
-/// standard deviation (millimetres; the deviation at least [`TELL_SD_FLOOR_MM`]) of its distance to a and to b.
+/// standard deviation (millimetres; floored as [`crate::telling::spread`] floors it) of its distance to a and to b.
 ///
 /// The bounds the checks use are the calibration's range widened by 5 mm and a tenth, which two markers a few
 /// centimetres apart both fit under either name: the serve's wrist bar (RWRA, RWRB) is 160 and 131 mm from the
@@ -144,9 +144,6 @@ struct Telling {
     b: (f64, f64),
 }
 
-/// The deviation a telling distance is measured in is at least this (millimetres): a pair on one bone can
-/// calibrate to a deviation under a millimetre, which skin and noise in another stretch of the trial exceed.
-const TELL_SD_FLOOR_MM: f64 = 3.0;
 /// A neighbour tells a pair apart when its mean distances to the two differ by this many of the larger deviation.
 const TELL_APART: f64 = 2.0;
 /// Or by this many of the smaller one: a neighbour rigidly tied to one of the two tells, however loose its tie to
@@ -164,8 +161,6 @@ const TELLS: usize = 3;
 /// The telling distances are measured in every third of a fragment's sampled frames (8 of 24): every sixth
 /// lost three runs of the 1,020 self-calibrated ones, by up to 0.27 points.
 const TELL_SAMPLE_STEP: usize = 3;
-/// The squared deviation a check can add at most (4 deviations): a ghost or a wrong name nearby says nothing.
-const TELL_CAP: f64 = 16.0;
 /// The smallest drop in the squared deviation per check that swaps a chain. Names right, a check's distance sits
 /// on its own mean and the swapped mean's squared deviation is the means' gap (at least [`TELL_APART`]² = 4);
 /// swapped, the other way round.
@@ -178,16 +173,11 @@ fn telling_neighbours(
     a: usize,
     b: usize,
 ) -> Vec<Telling> {
-    let n = model.len();
-    let spread = |i: usize, k: usize| {
-        let (mean, sd) = model.spread[i * n + k];
-        (mean.is_finite() && sd.is_finite()).then_some((mean, sd.max(TELL_SD_FLOOR_MM)))
-    };
     let mut tells: Vec<(f64, Telling)> = near[a]
         .iter()
         .filter(|&&(k, _, _)| k != b)
         .filter_map(|&(k, _, _)| {
-            let (da, db) = (spread(a, k)?, spread(b, k)?);
+            let (da, db) = (spread(model, a, k)?, spread(model, b, k)?);
             let gap = (da.0 - db.0).abs();
             let apart = gap / da.1.max(db.1);
             (apart > TELL_APART || gap > TELL_SHARP * da.1.min(db.1)).then_some((
@@ -313,9 +303,8 @@ pub(crate) fn swap_chains_in(
                     }
                     let d = (p - obs.points[h as usize]).norm();
                     let (mine, other) = if i == a { (t.a, t.b) } else { (t.b, t.a) };
-                    let dev = |(mean, sd): (f64, f64)| (((d - mean) / sd).powi(2)).min(TELL_CAP);
-                    own_sum += dev(mine);
-                    swapped_sum += dev(other);
+                    own_sum += deviation(d, mine);
+                    swapped_sum += deviation(d, other);
                     made += 1;
                 }
             }
@@ -324,14 +313,11 @@ pub(crate) fn swap_chains_in(
             && swapped_sum <= 0.5 * own_sum
             && (own_sum - swapped_sum) / made as f64 > TELL_GAIN
     };
-    let mut holder = vec![NONE; frames * n];
+    let mut holder = obs.holders_u32(n, frag_obs, names);
     let mut held_by: Vec<Vec<usize>> = vec![Vec::new(); n];
     for (g, name) in names.iter().enumerate() {
         if let Some(i) = name.map(|i| i as usize) {
             held_by[i].push(g);
-            for &(f, k) in &frag_obs[g] {
-                holder[f * n + i] = k as u32;
-            }
         }
     }
     if !model.dynamic {

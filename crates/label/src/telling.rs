@@ -4,20 +4,23 @@
 //! A check compares a distance with the calibration's mean for a pair as named and as renamed, in that pair's
 //! standard deviations (floored, capped). It tells when the two means are far apart for the sharper of the two
 //! spreads: named right, a distance from a limb that swings (730 ± 175 mm) says little, named wrong, one from a
-//! rigid neighbour (586 ± 15 mm) says much. ([`crate::swap_chains`]' own telling test asks the two means to be
-//! apart for the wider spread, which a swap of two neighbours needs.)
+//! rigid neighbour (586 ± 15 mm) says much. ([`crate::swap_chains`] measures its checks with the same spreads and
+//! deviations, but has its own rule for which neighbours tell: two of the wider spread apart, which a swap of two
+//! neighbours needs, or four of the sharper.)
 //!
 //! Only a template from motion whose statistics the calibration saw is trusted with it: a standing template's
 //! deviations are one pose's, and a refitted one's are its first labelling's ([`trusts_deviations`]).
 
 use crate::boot::BodyModel;
 
-/// The least standard deviation a check is measured in, millimetres (as [`crate::swap_chains`]' telling test).
+/// The least standard deviation a check is measured in, millimetres: a pair on one bone can calibrate to a
+/// deviation under a millimetre, which skin and noise in another stretch of the trial exceed.
 const SD_FLOOR_MM: f64 = 3.0;
 /// A check tells two names apart when their mean distances are this many standard deviations (the smaller of
 /// the two) apart.
 const APART: f64 = 2.0;
-/// The most a check's squared deviation counts: a far outlier (a ghost's, a missing limb's) says no more than this.
+/// The most a check's squared deviation counts (4 deviations): a far outlier (a ghost's, a missing limb's, a wrong
+/// name nearby) says no more than this.
 const CAP: f64 = 16.0;
 
 /// Whether the model's deviations may be trusted (see the module docs): a template from motion, not refitted

@@ -82,6 +82,26 @@ impl Observations {
         holder
     }
 
+    /// [`Observations::holders`] with the observations as u32 (`u32::MAX` for none), as the fragment ids are:
+    /// half the memory to set up and to read, for the passes that look a name up in every sampled frame of
+    /// every chain (2³² observations would be 96 GB of points).
+    pub(crate) fn holders_u32(
+        &self,
+        n: usize,
+        frag_obs: &[Vec<(usize, usize)>],
+        names: &[Option<u32>],
+    ) -> Vec<u32> {
+        let mut holder = vec![u32::MAX; self.frames * n];
+        for (list, name) in frag_obs.iter().zip(names) {
+            if let Some(i) = name.map(|i| i as usize).filter(|&i| i < n) {
+                for &(f, k) in list {
+                    holder[f * n + i] = k as u32;
+                }
+            }
+        }
+        holder
+    }
+
     /// A labelled trial as observations with one fragment per column (the column's index), for tests.
     #[cfg(test)]
     pub(crate) fn one_fragment_per_column(trial: &trial::Trial) -> Observations {
@@ -1946,8 +1966,8 @@ impl Default for LeftoverOptions {
 ///
 /// A fragment may continue a name held just before it starts (or just after it ends): within `max_gap` frames by
 /// the name's own velocity; within `bridge_gap` frames when both sides' velocities are known, by their mean, which
-/// is exact for constant acceleration. Chains of such fragments are named one link per round (up to
-/// [`LEFTOVER_ROUNDS`]).
+/// is exact for constant acceleration. A chain of such fragments is named a gap further each round, up to
+/// [`LEFTOVER_ROUNDS`] rounds.
 ///
 /// For each unnamed fragment and each name free over the fragment's whole life, the name's position is predicted
 /// in a sample of the fragment's frames by the rigid fit of its group mates' template positions onto the points
