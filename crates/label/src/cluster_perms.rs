@@ -22,7 +22,7 @@
 //! template's deviations are one pose's, and a refitted one's are its first labelling's.
 
 use crate::boot::BodyModel;
-use crate::telling::{deviation, tells, trusts_deviations};
+use crate::telling::{clearly_better, deviation, tells, trusts_deviations};
 use crate::tracking::Observations;
 
 /// Options of [`permute_clusters`].
@@ -355,11 +355,7 @@ pub(crate) fn permute_clusters_in(
                 }
                 Some(s)
             };
-            let passes = |s: [f64; 3]| {
-                s[2] >= opts.min_checks as f64
-                    && s[1] <= 0.5 * s[0]
-                    && s[0] - s[1] >= opts.gain * s[2]
-            };
+            let passes = |s: [f64; 3]| clearly_better(s[0], s[1], s[2], opts.min_checks, opts.gain);
             // Each fragment's own evidence for a permutation: its gain (own minus moved) with every fragment of the
             // chain renamed by it. Its checks against the chain's other fragments are summed by the partner's slot,
             // per pair of names the two may take, so that is one lookup per slot, not one per partner. A long chain under soma

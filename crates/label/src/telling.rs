@@ -1,5 +1,6 @@
 //! The telling test shared by [`crate::twins`] and [`crate::cluster_perms`]: whether the calibration's
-//! distance statistics tell a name from the one it would take, and how far a distance sits from them.
+//! distance statistics tell a name from the one it would take, how far a distance sits from them, and when a
+//! renaming fits them clearly better ([`clearly_better`]).
 //!
 //! A check compares a distance with the calibration's mean for a pair as named and as renamed, in that pair's
 //! standard deviations (floored, capped). It tells when the two means are far apart for the sharper of the two
@@ -47,4 +48,18 @@ pub(crate) fn tells(mine: (f64, f64), theirs: (f64, f64)) -> bool {
 #[inline]
 pub(crate) fn deviation(d: f64, (mean, sd): (f64, f64)) -> f64 {
     (((d - mean) / sd).powi(2)).min(CAP)
+}
+
+/// Whether a renaming fits clearly better, given its checks' summed deviations as named (`own`) and as renamed
+/// (`moved`) over `checks` checks: at least `min_checks` of them, the deviations at most halved, and lowered by
+/// `gain` a check.
+#[inline]
+pub(crate) fn clearly_better(
+    own: f64,
+    moved: f64,
+    checks: f64,
+    min_checks: usize,
+    gain: f64,
+) -> bool {
+    checks >= min_checks as f64 && moved <= 0.5 * own && own - moved >= gain * checks
 }

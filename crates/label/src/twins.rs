@@ -24,7 +24,7 @@
 //! T-pose walk, soma + yaw seed 4, went from 87.83 to 73.88% with them).
 
 use crate::boot::BodyModel;
-use crate::telling::{deviation, spread, tells, trusts_deviations};
+use crate::telling::{clearly_better, deviation, spread, tells, trusts_deviations};
 use nalgebra::Point3;
 
 /// A swap must lower the squared deviation by this much per check, and to at most half.
@@ -446,8 +446,7 @@ fn swap_gain(deviations: &[[f64; 3]], way: &Way) -> Option<f64> {
         let d = deviations[c as usize];
         [s[0] + d[0], s[1] + d[1], s[2] + d[2]]
     });
-    let gain = own - moved;
-    (checks >= MIN_CHECKS as f64 && moved <= 0.5 * own && gain >= GAIN * checks).then_some(gain)
+    clearly_better(own, moved, checks, MIN_CHECKS, GAIN).then_some(own - moved)
 }
 
 #[cfg(test)]
