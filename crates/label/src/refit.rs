@@ -105,22 +105,37 @@ pub const POSE_DEPENDENT: f64 = 2.0;
 /// markers of a wrist bar swapped for a third of the trial, say, it can make them wrong for longer).
 ///
 /// A pair whose mean in a refit is over [`POSE_DEPENDENT`] tolerances from the standing one is left out.
-pub fn agreement(standing: &Template, refitted: &[&Template], labelled: &Trial) -> f64 {
+pub fn agreement<'a>(standing: &'a Template, refitted: &[&'a Template], labelled: &Trial) -> f64 {
     let column = |name: &str| labelled.labels.iter().position(|l| l == name);
+    // Each template's pairs by their two names, as [`Template::distance`] finds them (the first listed, in either
+    // order), looked up here for every pair of every segment: a search of the list for each took 14% of
+    // labelling HC002D's walk against its static (268M of 1.87G instructions).
+    let key = |a: &'a str, b: &'a str| if a <= b { (a, b) } else { (b, a) };
+    let by_names = |t: &'a Template| {
+        let mut m: HashMap<(&str, &str), &PairDistance> = HashMap::with_capacity(t.distances.len());
+        for d in &t.distances {
+            m.entry(key(&d.a, &d.b)).or_insert(d);
+        }
+        m
+    };
+    let standing_pairs = by_names(standing);
+    let refitted_pairs: Vec<_> = refitted.iter().map(|t| by_names(t)).collect();
     let mut checks: Vec<(usize, usize, f64, f64)> = Vec::new();
     for t in refitted {
         for s in &t.segments {
             for (i, a) in s.markers.iter().enumerate() {
                 for b in &s.markers[i + 1..] {
-                    if let (Some(ca), Some(cb), Some(d)) =
-                        (column(a), column(b), standing.distance(a, b))
-                    {
+                    if let (Some(ca), Some(cb), Some(d)) = (
+                        column(a),
+                        column(b),
+                        standing_pairs.get(&key(a, b)).copied(),
+                    ) {
                         let tol = crate::boot::pair_tolerance(d.mean_mm, d.sd_mm);
                         // A pair the motion holds rigid at another distance than the static's is the pose's
                         // (a T-pose's shoulder to upper arm, the arm hanging in the walk): a right name there
                         // disagrees.
-                        let posed = refitted.iter().any(|r| {
-                            r.distance(a, b).is_some_and(|e| {
+                        let posed = refitted_pairs.iter().any(|r| {
+                            r.get(&key(a, b)).is_some_and(|e| {
                                 (e.mean_mm - d.mean_mm).abs() > POSE_DEPENDENT * tol
                             })
                         });
